@@ -1,10 +1,18 @@
-//! A Dormand–Prince 5(4) integrator with error control, Hairer's 4th-order dense output and
-//! event location by bracketed root finding (Illinois) on the dense output.
+//! A Dormand–Prince 8(5,3) integrator (DOP853) with error control, its 7th-order dense output
+//! and event location by bracketed root finding (Illinois) on the dense output.
 //!
 //! Generic over a small [`System`]: a right-hand side and a set of event functions. The solver
 //! knows nothing of the model: it produces [`Segment`]s, each one accepted step, cut short at
 //! the first event function that crosses from `>= 0` to `< 0`; the caller handles the event
 //! (mode change, state jump) and calls [`Integrator::restart`]. No allocation per step.
+//!
+//! What makes a step cheap:
+//! - the dense output costs three more right-hand sides, so it is built only when it is used
+//!   (an event inside the step, or the caller asking for it with
+//!   [`Integrator::dense_output`]); the stage derivatives of the last step are kept for that;
+//! - components `System::DYNAMIC..N` are quadratures (the right-hand side and the event
+//!   functions do not read them), so the stages compute only the dynamic components;
+//! - the event functions at the end of an accepted step are kept as the next step's start values.
 
 // The Runge-Kutta stage loops index several arrays in lockstep; index loops read best there.
 #![allow(clippy::needless_range_loop)]
@@ -14,69 +22,87 @@ pub const MAX_EVENTS: usize = 16;
 
 /// A continuous system y' = f(t, y) with event functions g_i(t, y).
 pub trait System<const N: usize> {
+    /// The components `0..DYNAMIC` are the dynamic states; the components `DYNAMIC..N` are
+    /// quadratures: [`System::rhs`] and the event functions must not read them (the stages do
+    /// not compute them).
+    const DYNAMIC: usize = N;
     /// The right-hand side f(t, y).
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
     /// Fill `g` with the active event functions and return how many there are. A function is
     /// `>= 0` while the current mode is valid; an event is a crossing to `< 0`.
     fn events(&self, t: f64, y: &[f64; N], g: &mut [f64; MAX_EVENTS]) -> usize;
+    /// Event function `i` alone (the root finder's call); the same value as `events` gives.
+    fn event(&self, i: usize, t: f64, y: &[f64; N]) -> f64 {
+        let mut g = [0.0; MAX_EVENTS];
+        self.events(t, y, &mut g);
+        g[i]
+    }
 }
 
-// Dormand–Prince 5(4) coefficients.
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const A71: f64 = 35.0 / 384.0;
-const A73: f64 = 500.0 / 1113.0;
-const A74: f64 = 125.0 / 192.0;
-const A75: f64 = -2187.0 / 6784.0;
-const A76: f64 = 11.0 / 84.0;
-// Error estimate: 5th-order minus 4th-order weights.
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-// Dense output (Hairer & Wanner, dopri5 "contd5").
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
+// The DOP853 tableau of Dormand & Prince (Hairer, Norsett & Wanner, Solving Ordinary Differential
+// Equations I, 2nd ed., 1993): nodes, stage rows (nonzero entries only), weights, the 5th- and
+// 3rd-order error weights and the 7th-order dense-output rows.
+const C: [f64; 16] = [0.0, 0.05260015195876773, 0.0789002279381516, 0.1183503419072274, 0.2816496580927726, 0.3333333333333333, 0.25, 0.3076923076923077, 0.6512820512820513, 0.6, 0.8571428571428571, 1.0, 1.0, 0.1, 0.2, 0.7777777777777778];
+const A1: [(usize, f64); 1] = [(0, 0.05260015195876773)];
+const A2: [(usize, f64); 2] = [(0, 0.0197250569845379), (1, 0.0591751709536137)];
+const A3: [(usize, f64); 2] = [(0, 0.02958758547680685), (2, 0.08876275643042054)];
+const A4: [(usize, f64); 3] = [(0, 0.2413651341592667), (2, -0.8845494793282861), (3, 0.924834003261792)];
+const A5: [(usize, f64); 3] = [(0, 0.037037037037037035), (3, 0.17082860872947386), (4, 0.12546768756682242)];
+const A6: [(usize, f64); 4] = [(0, 0.037109375), (3, 0.17025221101954405), (4, 0.06021653898045596), (5, -0.017578125)];
+const A7: [(usize, f64); 5] = [(0, 0.03709200011850479), (3, 0.17038392571223998), (4, 0.10726203044637328), (5, -0.015319437748624402), (6, 0.008273789163814023)];
+const A8: [(usize, f64); 6] = [(0, 0.6241109587160757), (3, -3.3608926294469414), (4, -0.868219346841726), (5, 27.59209969944671), (6, 20.154067550477894), (7, -43.48988418106996)];
+const A9: [(usize, f64); 7] = [(0, 0.47766253643826434), (3, -2.4881146199716677), (4, -0.590290826836843), (5, 21.230051448181193), (6, 15.279233632882423), (7, -33.28821096898486), (8, -0.020331201708508627)];
+const A10: [(usize, f64); 8] = [(0, -0.9371424300859873), (3, 5.186372428844064), (4, 1.0914373489967295), (5, -8.149787010746927), (6, -18.52006565999696), (7, 22.739487099350505), (8, 2.4936055526796523), (9, -3.0467644718982196)];
+const A11: [(usize, f64); 9] = [(0, 2.273310147516538), (3, -10.53449546673725), (4, -2.0008720582248625), (5, -17.9589318631188), (6, 27.94888452941996), (7, -2.8589982771350235), (8, -8.87285693353063), (9, 12.360567175794303), (10, 0.6433927460157636)];
+const A13: [(usize, f64); 8] = [(0, 0.056167502283047954), (6, 0.25350021021662483), (7, -0.2462390374708025), (8, -0.12419142326381637), (9, 0.15329179827876568), (10, 0.00820105229563469), (11, 0.007567897660545699), (12, -0.008298)];
+const A14: [(usize, f64); 8] = [(0, 0.03183464816350214), (5, 0.028300909672366776), (6, 0.053541988307438566), (7, -0.05492374857139099), (10, -0.00010834732869724932), (11, 0.0003825710908356584), (12, -0.00034046500868740456), (13, 0.1413124436746325)];
+const A15: [(usize, f64); 8] = [(0, -0.42889630158379194), (5, -4.697621415361164), (6, 7.683421196062599), (7, 4.06898981839711), (8, 0.3567271874552811), (12, -0.0013990241651590145), (13, 2.9475147891527724), (14, -9.15095847217987)];
+const B: [(usize, f64); 8] = [(0, 0.054293734116568765), (5, 4.450312892752409), (6, 1.8915178993145003), (7, -5.801203960010585), (8, 0.3111643669578199), (9, -0.1521609496625161), (10, 0.20136540080403034), (11, 0.04471061572777259)];
+const E5: [(usize, f64); 8] = [(0, 0.01312004499419488), (5, -1.2251564463762044), (6, -0.4957589496572502), (7, 1.6643771824549864), (8, -0.35032884874997366), (9, 0.3341791187130175), (10, 0.08192320648511571), (11, -0.022355307863886294)];
+const E3: [(usize, f64); 8] = [(0, -0.18980075407240762), (5, 4.450312892752409), (6, 1.8915178993145003), (7, -5.801203960010585), (8, -0.4226823213237919), (9, -0.1521609496625161), (10, 0.20136540080403034), (11, 0.02265179219836082)];
+const D0: [(usize, f64); 12] = [(0, -8.428938276109013), (5, 0.5667149535193777), (6, -3.0689499459498917), (7, 2.38466765651207), (8, 2.117034582445028), (9, -0.871391583777973), (10, 2.2404374302607883), (11, 0.6315787787694688), (12, -0.08899033645133331), (13, 18.148505520854727), (14, -9.194632392478356), (15, -4.436036387594894)];
+const D1: [(usize, f64); 12] = [(0, 10.427508642579134), (5, 242.28349177525817), (6, 165.20045171727028), (7, -374.5467547226902), (8, -22.113666853125306), (9, 7.733432668472264), (10, -30.674084731089398), (11, -9.332130526430229), (12, 15.697238121770845), (13, -31.139403219565178), (14, -9.35292435884448), (15, 35.81684148639408)];
+const D2: [(usize, f64); 12] = [(0, 19.985053242002433), (5, -387.0373087493518), (6, -189.17813819516758), (7, 527.8081592054236), (8, -11.57390253995963), (9, 6.8812326946963), (10, -1.0006050966910838), (11, 0.7777137798053443), (12, -2.778205752353508), (13, -60.19669523126412), (14, 84.32040550667716), (15, 11.99229113618279)];
+const D3: [(usize, f64); 12] = [(0, -25.69393346270375), (5, -154.18974869023643), (6, -231.5293791760455), (7, 357.6391179106141), (8, 93.40532418362432), (9, -37.45832313645163), (10, 104.0996495089623), (11, 29.8402934266605), (12, -43.53345659001114), (13, 96.32455395918828), (14, -39.17726167561544), (15, -149.72683625798564)];
 
-/// The continuous extension of one step: y(t0 + s h) for s in \[0, 1\].
+/// Number of stages of one step (the twelfth is f(t + h, y1), first-same-as-last), and with the
+/// three of the dense output.
+const STAGES: usize = 13;
+const STAGES_DENSE: usize = 16;
+
+/// The continuous extension of one step: y(t0 + s h) = y0 + s (r0 + (1 - s) (r1 + s (r2 + ...)))
+/// for s in \[0, 1\] (7th order).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dense<const N: usize> {
     pub t0: f64,
     pub h: f64,
-    pub r: [[f64; N]; 5],
+    pub y0: [f64; N],
+    pub r: [[f64; N]; 7],
 }
 
 impl<const N: usize> Dense<N> {
+    pub const ZERO: Dense<N> = Dense {
+        t0: 0.0,
+        h: 0.0,
+        y0: [0.0; N],
+        r: [[0.0; N]; 7],
+    };
+
     /// State at time `t` (meant for t in \[t0, t0 + h\]).
     pub fn eval(&self, t: f64, y: &mut [f64; N]) {
+        self.eval_first(t, y, N);
+    }
+
+    /// The components `0..n` of the state at time `t`.
+    #[inline]
+    pub fn eval_first(&self, t: f64, y: &mut [f64; N], n: usize) {
         let s = (t - self.t0) / self.h;
         let s1 = 1.0 - s;
-        for (i, yi) in y.iter_mut().enumerate() {
-            *yi = self.r[0][i]
-                + s * (self.r[1][i] + s1 * (self.r[2][i] + s * (self.r[3][i] + s1 * self.r[4][i])));
+        let r = &self.r;
+        for i in 0..n {
+            let inner = r[4][i] + s1 * (r[5][i] + s * r[6][i]);
+            y[i] = self.y0[i]
+                + s * (r[0][i] + s1 * (r[1][i] + s * (r[2][i] + s1 * (r[3][i] + s * inner))));
         }
     }
 }
@@ -89,18 +115,37 @@ pub struct Segment<const N: usize> {
     pub t1: f64,
     pub y0: [f64; N],
     pub y1: [f64; N],
+    /// f(t0, y0) and f(t1, y1) in the segment's mode (at an event: before the switch).
+    pub f0: [f64; N],
+    pub f1: [f64; N],
+    /// The dense output, valid when `has_dense` (see [`Integrator::dense_output`]).
     pub dense: Dense<N>,
+    pub has_dense: bool,
     pub event: Option<usize>,
 }
 
 impl<const N: usize> Segment<N> {
-    /// State at `t` in \[t0, t1\]: the exact end points, the dense output in between.
+    pub const EMPTY: Segment<N> = Segment {
+        t0: 0.0,
+        t1: 0.0,
+        y0: [0.0; N],
+        y1: [0.0; N],
+        f0: [0.0; N],
+        f1: [0.0; N],
+        dense: Dense::ZERO,
+        has_dense: false,
+        event: None,
+    };
+
+    /// State at `t` in \[t0, t1\]: the exact end points, the dense output in between (which
+    /// must have been built).
     pub fn state_at(&self, t: f64) -> [f64; N] {
         if t <= self.t0 {
             self.y0
         } else if t >= self.t1 {
             self.y1
         } else {
+            assert!(self.has_dense, "dense output of a segment read before it was built");
             let mut y = [0.0; N];
             self.dense.eval(t, &mut y);
             y
@@ -139,6 +184,38 @@ impl std::fmt::Display for SolverError {
     }
 }
 
+/// Working memory of the last step, derived from the integrator's state: the stage derivatives
+/// (for a dense output asked for after the step) and the event functions at (t, y). Not part of
+/// the state: it compares equal always and is not serialized; what it caches is recomputed
+/// when it is not valid.
+#[derive(Clone, Copy, Debug)]
+pub struct Scratch<const N: usize> {
+    k: [[f64; N]; STAGES_DENSE],
+    /// t0 and h of the step whose stages `k` holds (h = 0: none).
+    k_t0: f64,
+    k_h: f64,
+    g: [f64; MAX_EVENTS],
+    ng: usize,
+    g_valid: bool,
+}
+
+impl<const N: usize> PartialEq for Scratch<N> {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl<const N: usize> Scratch<N> {
+    const EMPTY: Scratch<N> = Scratch {
+        k: [[0.0; N]; STAGES_DENSE],
+        k_t0: 0.0,
+        k_h: 0.0,
+        g: [0.0; MAX_EVENTS],
+        ng: 0,
+        g_valid: false,
+    };
+}
+
 /// Integrator state: plain data, so that it can be saved, restored and serialized.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Integrator<const N: usize> {
@@ -152,6 +229,33 @@ pub struct Integrator<const N: usize> {
     pub atol: [f64; N],
     pub h_max: f64,
     pub stats: Stats,
+    scratch: Scratch<N>,
+}
+
+/// x^(-1/8) by three square roots (the step-size control's factor; cheaper than `powf`).
+fn inv_eighth_root(x: f64) -> f64 {
+    1.0 / x.sqrt().sqrt().sqrt()
+}
+
+/// `out[i] = y[i] + h * sum_j c_j k[j][i]` for the components `i < n`.
+#[inline(always)]
+fn combine<const N: usize, const M: usize>(
+    out: &mut [f64; N],
+    y: &[f64; N],
+    h: f64,
+    k: &[[f64; N]; STAGES_DENSE],
+    c: &[(usize, f64); M],
+    n: usize,
+) {
+    let mut acc = [0.0; N];
+    for &(j, a) in c {
+        for i in 0..n {
+            acc[i] += a * k[j][i];
+        }
+    }
+    for i in 0..n {
+        out[i] = y[i] + h * acc[i];
+    }
 }
 
 impl<const N: usize> Integrator<N> {
@@ -172,6 +276,7 @@ impl<const N: usize> Integrator<N> {
             atol,
             h_max,
             stats: Stats::default(),
+            scratch: Scratch::EMPTY,
         };
         it.restart(sys, t, y);
         it
@@ -182,17 +287,24 @@ impl<const N: usize> Integrator<N> {
     pub fn restart<S: System<N>>(&mut self, sys: &S, t: f64, y: [f64; N]) {
         self.t = t;
         self.y = y;
+        self.forget();
         sys.rhs(t, &self.y, &mut self.k1);
         self.stats.rhs_evaluations += 1;
         let h0 = self.initial_step(sys);
         self.h = if self.h > 0.0 { self.h.min(h0) } else { h0 };
     }
 
+    /// Drop what the scratch caches (call after changing `t`, `y` or the system directly).
+    pub fn forget(&mut self) {
+        self.scratch.g_valid = false;
+        self.scratch.k_h = 0.0;
+    }
+
     fn scale(&self, i: usize, a: f64, b: f64) -> f64 {
         self.atol[i] + self.rtol * a.abs().max(b.abs())
     }
 
-    /// Hairer's starting step heuristic.
+    /// Hairer's starting step heuristic (for a method of order 8).
     fn initial_step<S: System<N>>(&mut self, sys: &S) -> f64 {
         let (mut d0, mut d1) = (0.0f64, 0.0f64);
         for i in 0..N {
@@ -223,26 +335,36 @@ impl<const N: usize> Integrator<N> {
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
-            (0.01 / d1.max(d2)).powf(0.2)
+            1.0 / inv_eighth_root(0.01 / d1.max(d2))
         };
         (100.0 * h0).min(h1).min(self.h_max)
     }
 
-    /// Take one accepted step (retrying with smaller steps as needed), cut at the first event.
-    /// The integrator's own time advances to the segment's end; the caller applies the event.
-    pub fn next_segment<S: System<N>>(&mut self, sys: &S) -> Result<Segment<N>, SolverError> {
-        let mut g0 = [0.0; MAX_EVENTS];
-        let ng = sys.events(self.t, &self.y, &mut g0);
+    /// Take one accepted step (retrying with smaller steps as needed), cut at the first event,
+    /// and write it to `seg` (its dense output is built only if an event needed it). The
+    /// integrator's own time advances to the segment's end; the caller applies the event.
+    pub fn next_segment<S: System<N>>(
+        &mut self,
+        sys: &S,
+        seg: &mut Segment<N>,
+    ) -> Result<(), SolverError> {
+        if !self.scratch.g_valid {
+            self.scratch.ng = sys.events(self.t, &self.y, &mut self.scratch.g);
+            self.scratch.g_valid = true;
+        }
+        let mut rejected = false;
+        let mut y1 = [0.0; N];
         loop {
             let h = self.h.min(self.h_max);
             if h < 1e-14 * self.t.abs().max(1.0) {
                 return Err(SolverError::StepSizeTooSmall { t: self.t });
             }
-            let (y1, k7, err, dense) = self.try_step(sys, h);
+            let err = self.try_step(sys, h, &mut y1);
             if !err.is_finite() {
                 // A non-finite value inside the step: shrink, and give up at round-off.
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.1;
+                rejected = true;
                 if self.h < 1e-14 * self.t.abs().max(1.0) {
                     return Err(SolverError::NonFinite { t: self.t });
                 }
@@ -250,210 +372,317 @@ impl<const N: usize> Integrator<N> {
             }
             if err > 1.0 {
                 self.stats.rejected_steps += 1;
-                self.h = h * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
+                self.h = h * (0.9 * inv_eighth_root(err)).max(1.0 / 3.0);
+                rejected = true;
                 continue;
             }
             self.stats.accepted_steps += 1;
-            let t1 = self.t + h;
-            let mut seg = Segment {
-                t0: self.t,
-                t1,
-                y0: self.y,
-                y1,
-                dense,
-                event: None,
-            };
+            let t0 = self.t;
+            let t1 = t0 + h;
+            seg.t0 = t0;
+            seg.t1 = t1;
+            seg.y0 = self.y;
+            seg.y1 = y1;
+            seg.f0 = self.k1;
+            seg.f1 = self.scratch.k[STAGES - 1];
+            seg.has_dense = false;
+            seg.event = None;
             // Events: the earliest g_i crossing from >= 0 to < 0 within the step.
             let mut g1 = [0.0; MAX_EVENTS];
-            let ng1 = sys.events(t1, &y1, &mut g1).min(ng);
+            let ng1 = sys.events(t1, &y1, &mut g1).min(self.scratch.ng);
             let mut first: Option<(f64, usize)> = None;
             for i in 0..ng1 {
-                if g0[i] >= 0.0 && g1[i] < 0.0 {
-                    let te = self.locate(sys, &dense, i, self.t, t1, g0[i], g1[i]);
+                let g0 = self.scratch.g[i];
+                if g0 >= 0.0 && g1[i] < 0.0 {
+                    if !seg.has_dense {
+                        self.dense_output(sys, seg);
+                    }
+                    let te = locate(sys, &seg.dense, i, t0, t1, g0, g1[i]);
                     if first.is_none_or(|(tf, _)| te < tf) {
                         first = Some((te, i));
                     }
                 }
             }
             let factor = if err == 0.0 {
-                5.0
+                6.0
             } else {
-                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                (0.9 * inv_eighth_root(err)).clamp(1.0 / 3.0, 6.0)
             };
-            self.h = h * factor;
+            self.h = if rejected {
+                h * factor.min(1.0)
+            } else {
+                h * factor
+            };
             match first {
                 Some((te, i)) => {
                     self.stats.events += 1;
                     seg.t1 = te;
                     seg.event = Some(i);
                     if te < t1 {
-                        dense.eval(te, &mut seg.y1);
+                        seg.dense.eval(te, &mut seg.y1);
+                        sys.rhs(te, &seg.y1, &mut seg.f1);
+                        self.stats.rhs_evaluations += 1;
                     }
                     self.t = te;
                     self.y = seg.y1;
-                    // k1 is re-evaluated by `restart` once the caller has handled the event.
+                    // k1 and the event functions are re-evaluated by `restart` once the
+                    // caller has handled the event.
+                    self.scratch.g_valid = false;
                 }
                 None => {
                     self.t = t1;
                     self.y = y1;
-                    self.k1 = k7;
+                    self.k1 = seg.f1;
+                    self.scratch.g = g1;
+                    self.scratch.ng = ng1;
                 }
             }
-            return Ok(seg);
+            return Ok(());
         }
     }
 
-    /// Root of event function `i` in (a, b] with g(a) >= 0 > g(b), by the Illinois method on the
-    /// dense output. Returns the right end of the final bracket (where g < 0), within about
-    /// 1e-13 s (relative to max(1, |t|)).
-    #[allow(clippy::too_many_arguments)]
-    fn locate<S: System<N>>(
-        &self,
-        sys: &S,
-        dense: &Dense<N>,
-        i: usize,
-        mut a: f64,
-        mut b: f64,
-        mut ga: f64,
-        mut gb: f64,
-    ) -> f64 {
-        let tol = 1e-13 * a.abs().max(1.0);
-        let mut y = [0.0; N];
-        let mut g = [0.0; MAX_EVENTS];
-        let mut side = 0i8;
-        for _ in 0..200 {
-            if b - a <= tol {
-                break;
-            }
-            let mut t = if ga - gb != 0.0 {
-                b - gb * (b - a) / (gb - ga)
-            } else {
-                0.5 * (a + b)
-            };
-            // keep strictly inside the bracket; bisect when the secant stalls at an end
-            if !(t > a && t < b && t.is_finite()) {
-                t = 0.5 * (a + b);
-            }
-            dense.eval(t, &mut y);
-            sys.events(t, &y, &mut g);
-            let gt = g[i];
-            if gt >= 0.0 {
-                a = t;
-                ga = gt;
-                if side == -1 {
-                    gb *= 0.5;
-                }
-                side = -1;
-            } else {
-                b = t;
-                gb = gt;
-                if side == 1 {
-                    ga *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        b
-    }
-
-    /// One Dormand–Prince step of size h from (t, y): returns y1, f(t+h, y1), the error norm and
-    /// the dense output.
-    fn try_step<S: System<N>>(&mut self, sys: &S, h: f64) -> ([f64; N], [f64; N], f64, Dense<N>) {
-        let t = self.t;
-        let y = &self.y;
-        let k1 = &self.k1;
-        let mut yt = [0.0; N];
-        let mut k2 = [0.0; N];
-        let mut k3 = [0.0; N];
-        let mut k4 = [0.0; N];
-        let mut k5 = [0.0; N];
-        let mut k6 = [0.0; N];
-        let mut k7 = [0.0; N];
-        for i in 0..N {
-            yt[i] = y[i] + h * A21 * k1[i];
-        }
-        sys.rhs(t + C2 * h, &yt, &mut k2);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        }
-        sys.rhs(t + C3 * h, &yt, &mut k3);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        }
-        sys.rhs(t + C4 * h, &yt, &mut k4);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
-        sys.rhs(t + C5 * h, &yt, &mut k5);
-        for i in 0..N {
-            yt[i] =
-                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
-        sys.rhs(t + h, &yt, &mut k6);
+    /// Build the dense output of `seg`, which must be the last segment this integrator made
+    /// (its stage derivatives are kept until the next step or restart).
+    pub fn dense_output<S: System<N>>(&mut self, sys: &S, seg: &mut Segment<N>) {
+        let sc = &mut self.scratch;
+        assert!(
+            sc.k_h > 0.0 && sc.k_t0 == seg.t0,
+            "dense output asked for a segment that is not the last step"
+        );
+        let (t, h, y) = (seg.t0, sc.k_h, seg.y0);
+        let d = S::DYNAMIC;
+        let mut yt = y;
+        combine(&mut yt, &y, h, &sc.k, &A13, d);
+        sys.rhs(t + C[13] * h, &yt, &mut sc.k[13]);
+        combine(&mut yt, &y, h, &sc.k, &A14, d);
+        sys.rhs(t + C[14] * h, &yt, &mut sc.k[14]);
+        combine(&mut yt, &y, h, &sc.k, &A15, d);
+        sys.rhs(t + C[15] * h, &yt, &mut sc.k[15]);
+        self.stats.rhs_evaluations += 3;
+        let k = &self.scratch.k;
+        // the step's end, y0 + h sum b_j k_j (seg.y1 may be cut short at an event)
         let mut y1 = [0.0; N];
+        combine(&mut y1, &y, h, k, &B, N);
+        let zero = [0.0; N];
+        let dense = &mut seg.dense;
+        dense.t0 = t;
+        dense.h = h;
+        dense.y0 = y;
         for i in 0..N {
-            y1[i] =
-                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+            let dy = y1[i] - y[i];
+            let bspl = h * k[0][i] - dy;
+            dense.r[0][i] = dy;
+            dense.r[1][i] = bspl;
+            dense.r[2][i] = dy - h * k[STAGES - 1][i] - bspl;
         }
-        sys.rhs(t + h, &y1, &mut k7);
-        self.stats.rhs_evaluations += 6;
-        let mut err = 0.0;
-        for i in 0..N {
-            let e =
-                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let sc = self.scale(i, y[i], y1[i]);
-            err += (e / sc) * (e / sc);
-        }
-        let err = (err / N as f64).sqrt();
-        let mut r = [[0.0; N]; 5];
-        for i in 0..N {
-            let ydiff = y1[i] - y[i];
-            let bspl = h * k1[i] - ydiff;
-            r[0][i] = y[i];
-            r[1][i] = ydiff;
-            r[2][i] = bspl;
-            r[3][i] = ydiff - h * k7[i] - bspl;
-            r[4][i] =
-                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-        }
-        (y1, k7, err, Dense { t0: t, h, r })
+        combine(&mut dense.r[3], &zero, h, k, &D0, N);
+        combine(&mut dense.r[4], &zero, h, k, &D1, N);
+        combine(&mut dense.r[5], &zero, h, k, &D2, N);
+        combine(&mut dense.r[6], &zero, h, k, &D3, N);
+        seg.has_dense = true;
     }
+
+    /// One DOP853 step of size h from (t, y): fills the stage derivatives (the last one is
+    /// f(t + h, y1)), writes y1 and returns the error norm.
+    fn try_step<S: System<N>>(&mut self, sys: &S, h: f64, y1: &mut [f64; N]) -> f64 {
+        let t = self.t;
+        let y = self.y;
+        let d = S::DYNAMIC;
+        let sc = &mut self.scratch;
+        sc.k[0] = self.k1;
+        sc.k_t0 = t;
+        sc.k_h = h;
+        let mut yt = y;
+        macro_rules! stage {
+            ($s:expr, $a:expr) => {{
+                combine(&mut yt, &y, h, &sc.k, &$a, d);
+                sys.rhs(t + C[$s] * h, &yt, &mut sc.k[$s]);
+            }};
+        }
+        stage!(1, A1);
+        stage!(2, A2);
+        stage!(3, A3);
+        stage!(4, A4);
+        stage!(5, A5);
+        stage!(6, A6);
+        stage!(7, A7);
+        stage!(8, A8);
+        stage!(9, A9);
+        stage!(10, A10);
+        stage!(11, A11);
+        combine(y1, &y, h, &sc.k, &B, N);
+        sys.rhs(t + h, y1, &mut sc.k[12]);
+        self.stats.rhs_evaluations += 12;
+        let zero = [0.0; N];
+        let (mut e5, mut e3) = ([0.0; N], [0.0; N]);
+        combine(&mut e5, &zero, 1.0, &sc.k, &E5, N);
+        combine(&mut e3, &zero, 1.0, &sc.k, &E3, N);
+        let (mut n5, mut n3) = (0.0, 0.0);
+        for i in 0..N {
+            let inv = 1.0 / (self.atol[i] + self.rtol * y[i].abs().max(y1[i].abs()));
+            let (a, b) = (e5[i] * inv, e3[i] * inv);
+            n5 += a * a;
+            n3 += b * b;
+        }
+        if n5 == 0.0 && n3 == 0.0 {
+            return if y1.iter().all(|v| v.is_finite()) {
+                0.0
+            } else {
+                f64::NAN
+            };
+        }
+        h.abs() * n5 / ((n5 + 0.01 * n3) * N as f64).sqrt()
+    }
+}
+
+/// Root of event function `i` in (a, b] with g(a) >= 0 > g(b), by the Illinois method on the
+/// dense output. Returns the right end of the final bracket (where g < 0), within about
+/// 1e-13 s (relative to max(1, |t|)).
+fn locate<const N: usize, S: System<N>>(
+    sys: &S,
+    dense: &Dense<N>,
+    i: usize,
+    mut a: f64,
+    mut b: f64,
+    mut ga: f64,
+    mut gb: f64,
+) -> f64 {
+    let tol = 1e-13 * a.abs().max(1.0);
+    let mut y = [0.0; N];
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if b - a <= tol {
+            break;
+        }
+        let mut t = if ga - gb != 0.0 {
+            b - gb * (b - a) / (gb - ga)
+        } else {
+            0.5 * (a + b)
+        };
+        // keep strictly inside the bracket; bisect when the secant stalls at an end
+        if !(t > a && t < b && t.is_finite()) {
+            t = 0.5 * (a + b);
+        }
+        dense.eval_first(t, &mut y, S::DYNAMIC);
+        let gt = sys.event(i, t, &y);
+        if gt >= 0.0 {
+            a = t;
+            ga = gt;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = t;
+            gb = gt;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    b
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// Harmonic oscillator x'' = -x with an event at x = 0 (crossing downward).
+    /// Harmonic oscillator x'' = -x with an event at x = 0 (crossing downward) and the
+    /// quadrature q' = x^2 (a component the right-hand side does not read).
     struct Osc;
-    impl System<2> for Osc {
-        fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+    impl System<3> for Osc {
+        const DYNAMIC: usize = 2;
+        fn rhs(&self, _t: f64, y: &[f64; 3], dy: &mut [f64; 3]) {
             dy[0] = y[1];
             dy[1] = -y[0];
+            dy[2] = y[0] * y[0];
         }
-        fn events(&self, _t: f64, y: &[f64; 2], g: &mut [f64; MAX_EVENTS]) -> usize {
+        fn events(&self, _t: f64, y: &[f64; 3], g: &mut [f64; MAX_EVENTS]) -> usize {
             g[0] = y[0];
             1
         }
     }
 
+    /// The same oscillator without events.
+    struct Free;
+    impl System<3> for Free {
+        const DYNAMIC: usize = 2;
+        fn rhs(&self, t: f64, y: &[f64; 3], dy: &mut [f64; 3]) {
+            Osc.rhs(t, y, dy)
+        }
+        fn events(&self, _t: f64, _y: &[f64; 3], _g: &mut [f64; MAX_EVENTS]) -> usize {
+            0
+        }
+    }
+
+    /// q(t) = int_0^t cos^2 = t/2 + sin(2t)/4
+    fn q_exact(t: f64) -> f64 {
+        0.5 * t + 0.25 * (2.0 * t).sin()
+    }
+
     #[test]
     fn oscillator_is_accurate_and_the_event_is_located() {
-        let mut it = Integrator::new(&Osc, 0.0, [1.0, 0.0], 1e-10, [1e-12; 2], 1.0);
-        let mut seg;
+        let mut it = Integrator::new(&Osc, 0.0, [1.0, 0.0, 0.0], 1e-10, [1e-12; 3], 1.0);
+        let mut seg = Segment::EMPTY;
         loop {
-            seg = it.next_segment(&Osc).unwrap();
+            it.next_segment(&Osc, &mut seg).unwrap();
             if seg.event.is_some() {
                 break;
             }
+            assert!(!seg.has_dense, "no dense output is built for a step without event");
         }
         let half_pi = std::f64::consts::FRAC_PI_2;
+        assert!(seg.has_dense);
         assert!((seg.t1 - half_pi).abs() < 1e-9, "event at {}", seg.t1);
         assert!((seg.y1[1] + 1.0).abs() < 1e-9);
-        // the dense output is accurate inside the segment
-        let tm = 0.5 * (seg.t0 + seg.t1);
-        let y = seg.state_at(tm);
-        assert!((y[0] - tm.cos()).abs() < 1e-8);
+        assert!((seg.y1[2] - q_exact(half_pi)).abs() < 1e-9, "{}", seg.y1[2]);
+        // f at the event is the right-hand side there
+        let mut f = [0.0; 3];
+        Osc.rhs(seg.t1, &seg.y1, &mut f);
+        assert_eq!(f, seg.f1);
+        // the dense output is accurate inside the segment, quadrature included
+        for s in [0.1, 0.37, 0.5, 0.81, 0.99] {
+            let tm = seg.t0 + s * (seg.t1 - seg.t0);
+            let y = seg.state_at(tm);
+            assert!((y[0] - tm.cos()).abs() < 1e-9, "{s}: {}", y[0] - tm.cos());
+            assert!((y[1] + tm.sin()).abs() < 1e-9);
+            assert!((y[2] - q_exact(tm)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_dense_output_asked_for_later_is_accurate_and_ends_at_the_step_end() {
+        let mut it = Integrator::new(&Free, 0.0, [1.0, 0.0, 0.0], 1e-10, [1e-12; 3], 1.0);
+        let mut seg = Segment::EMPTY;
+        for _ in 0..5 {
+            it.next_segment(&Free, &mut seg).unwrap();
+        }
+        assert!(!seg.has_dense);
+        it.dense_output(&Free, &mut seg);
+        assert!(seg.has_dense);
+        let mut end = [0.0; 3];
+        seg.dense.eval(seg.t1, &mut end);
+        for i in 0..3 {
+            assert!((end[i] - seg.y1[i]).abs() < 1e-14, "{i}: {end:?} vs {:?}", seg.y1);
+        }
+        for s in [0.2, 0.5, 0.9] {
+            let tm = seg.t0 + s * (seg.t1 - seg.t0);
+            let y = seg.state_at(tm);
+            assert!((y[0] - tm.cos()).abs() < 1e-9);
+            assert!((y[2] - q_exact(tm)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "not the last step")]
+    fn the_dense_output_of_an_older_step_is_refused() {
+        let mut it = Integrator::new(&Free, 0.0, [1.0, 0.0, 0.0], 1e-10, [1e-12; 3], 1.0);
+        let mut old = Segment::EMPTY;
+        let mut seg = Segment::EMPTY;
+        it.next_segment(&Free, &mut old).unwrap();
+        it.next_segment(&Free, &mut seg).unwrap();
+        it.dense_output(&Free, &mut old);
     }
 
     #[test]
@@ -461,23 +690,15 @@ mod tests {
         let mut errs = vec![];
         let mut steps = vec![];
         for rtol in [1e-6, 1e-9] {
-            struct Free;
-            impl System<2> for Free {
-                fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
-                    dy[0] = y[1];
-                    dy[1] = -y[0];
-                }
-                fn events(&self, _t: f64, _y: &[f64; 2], _g: &mut [f64; MAX_EVENTS]) -> usize {
-                    0
-                }
-            }
-            let mut it = Integrator::new(&Free, 0.0, [1.0, 0.0], rtol, [rtol; 2], 10.0);
-            let mut seg = it.next_segment(&Free).unwrap();
+            let mut it = Integrator::new(&Free, 0.0, [1.0, 0.0, 0.0], rtol, [rtol; 3], 10.0);
+            let mut seg = Segment::EMPTY;
+            it.next_segment(&Free, &mut seg).unwrap();
             while seg.t1 < 10.0 {
-                seg = it.next_segment(&Free).unwrap();
+                it.next_segment(&Free, &mut seg).unwrap();
             }
+            it.dense_output(&Free, &mut seg);
             let y = seg.state_at(10.0);
-            errs.push((y[0] - 10f64.cos()).abs());
+            errs.push((y[0] - 10f64.cos()).abs().max((y[2] - q_exact(10.0)).abs()));
             steps.push(it.stats.accepted_steps);
         }
         assert!(errs[1] < errs[0] * 1e-2, "{errs:?}");

@@ -19,14 +19,17 @@ pub const V: usize = 1; // car velocity [m/s]
 pub const P: usize = 2; // rope pay-out [m]
 pub const W: usize = 3; // pay-out speed [m/s]
 pub const THETA: usize = 4; // plate temperature [K]
-pub const E_ABS: usize = 5; // absorber work, all absorbers [J]
-pub const W_TRACK: usize = 6; // track-resistance work [J]
-pub const W_EXT: usize = 7; // external-force work [J]
-pub const W_DAMP: usize = 8; // rope damping loss, all ropes [J]
-pub const W_NEGL: usize = 9; // work of the neglected dl/dp terms [J]
-                             // Rope stretch delta = x - p + e0 [m], integrated as a state of its own (delta' = v - w): it is
-                             // a small difference of two large numbers, and the rope force depends on it alone.
-pub const DELTA: usize = 10;
+/// Rope stretch delta = x - p + e0 \[m\], integrated as a state of its own (delta' = v - w): it
+/// is a small difference of two large numbers, and the rope force depends on it alone.
+pub const DELTA: usize = 5;
+/// The states the right-hand side reads (X..=DELTA); the rest are the energy account's
+/// quadratures, which the integrator's stages need not compute.
+pub const DYNAMIC: usize = 6;
+pub const E_ABS: usize = 6; // absorber work, all absorbers [J]
+pub const W_TRACK: usize = 7; // track-resistance work [J]
+pub const W_EXT: usize = 8; // external-force work [J]
+pub const W_DAMP: usize = 9; // rope damping loss, all ropes [J]
+pub const W_NEGL: usize = 10; // work of the neglected dl/dp terms [J]
 
 /// Direction of car motion along the incline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -225,6 +228,7 @@ struct Derived {
     g_cos: f64,
     roller_mass: f64, // J / r^2
     brake_force: f64, // F_k at ambient
+    inv_heat_capacity: f64,
     offset: f64,      // e0
 }
 
@@ -241,6 +245,8 @@ struct RopeState {
     stretch: f64,
     /// Span stiffness k = EA / l.
     stiffness: f64,
+    /// 1 / l.
+    inv_length: f64,
     /// Span mass m_r = rho l (0 when broken).
     span_mass: f64,
     /// c (v - w).
@@ -402,15 +408,17 @@ struct Records {
 
 /// The arrest simulation: create it from parameters, `advance_to` any later time, read
 /// `outputs()`. Clone it to save the complete state; `to_bytes`/`from_bytes` serialize it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Arrest {
     params: Params,
     d: Derived,
     mode: Mode,
     integ: Integrator<NS>,
     /// An accepted piece of solution beyond the current time, not yet committed (its event,
-    /// if any, is applied when the current time reaches its end).
-    pending: Option<Segment<NS>>,
+    /// if any, is applied when the current time reaches its end): valid while `pending`.
+    /// Between calls a pending segment always has its dense output.
+    seg: Segment<NS>,
+    pending: bool,
     /// Peaks of the rope force and of the deceleration over the pending segment (derived from
     /// it and the records, so not serialized but recomputed).
     peaks: [Peak; 2],
@@ -418,6 +426,21 @@ pub struct Arrest {
     t: f64,
     input: Input,
     rec: Records,
+}
+
+/// Equal states: the pending segment and its peaks count only while a segment is pending.
+impl PartialEq for Arrest {
+    fn eq(&self, o: &Self) -> bool {
+        self.params == o.params
+            && self.d == o.d
+            && self.mode == o.mode
+            && self.integ == o.integ
+            && self.pending == o.pending
+            && (!self.pending || (self.seg == o.seg && self.peaks == o.peaks))
+            && self.t == o.t
+            && self.input == o.input
+            && self.rec == o.rec
+    }
 }
 
 /// The system seen by the integrator: the model frozen in one mode with a given input.
@@ -475,6 +498,7 @@ impl Arrest {
             g_cos: params.gravity * a.cos(),
             roller_mass: params.roller_inertia / (params.roller_radius * params.roller_radius),
             brake_force: params.braking_force(),
+            inv_heat_capacity: 1.0 / params.heat_capacity,
             offset: params.rope_offset(),
         };
         let mut y = [0.0; NS];
@@ -514,7 +538,8 @@ impl Arrest {
             d,
             mode,
             integ,
-            pending: None,
+            seg: Segment::EMPTY,
+            pending: false,
             peaks: [Peak::NONE; 2],
             t: 0.0,
             input: NO_INPUT,
@@ -617,7 +642,8 @@ impl Arrest {
         let mut y = self.state_now();
         let t = self.t;
         let mut next = self.clone();
-        if next.pending.take().is_some() {
+        if next.pending {
+            next.pending = false;
             let (pt, pd) = self.peaks_until_now(&y);
             next.set_records(pt, pd, y[X]);
         }
@@ -643,10 +669,14 @@ impl Arrest {
 
     /// State at the current time.
     fn state_now(&self) -> [f64; NS] {
-        match &self.pending {
+        match self.pending_segment() {
             Some(seg) => seg.state_at(self.t),
             None => self.integ.y,
         }
+    }
+
+    fn pending_segment(&self) -> Option<&Segment<NS>> {
+        self.pending.then_some(&self.seg)
     }
 
     /// Advance to time `t` (>= the current time). `event` receives one message per mode switch.
@@ -657,7 +687,7 @@ impl Arrest {
             return Err(SimError::BadTime { t, now: self.t });
         }
         // Inside the pending piece nothing is integrated or committed: no copy needed.
-        if self.pending.as_ref().is_some_and(|seg| t < seg.t1) {
+        if self.pending && t < self.seg.t1 {
             self.t = t;
             return Ok(());
         }
@@ -671,35 +701,43 @@ impl Arrest {
 
     fn advance_inner(&mut self, t: f64, event: &mut dyn FnMut(&str)) -> Result<(), SimError> {
         loop {
-            match &self.pending {
-                Some(seg) if t < seg.t1 => break,
-                Some(seg) => {
-                    // commit the whole piece, then apply its event
-                    let (t1, y1, ev) = (seg.t1, seg.y1, seg.event);
-                    self.pending = None;
-                    let [tension, decel] = self.peaks;
-                    self.set_records(tension.max, decel.max, y1[X]);
-                    self.t = t1;
-                    if let Some(i) = ev {
-                        let (kinds, _) = active_events(&self.mode, &self.params);
-                        let mut y = y1;
-                        self.count_event(t1)?;
-                        self.apply(kinds[i], t1, &mut y, event);
-                        self.settle(t1, &mut y, event)?;
-                        self.integ.restart(&frozen!(self), t1, y);
+            if self.pending {
+                let seg = &self.seg;
+                if t < seg.t1 {
+                    // the run rests inside this piece: its states come from the dense output
+                    if !seg.has_dense {
+                        self.integ.dense_output(&frozen!(self), &mut self.seg);
                     }
+                    break;
                 }
-                None => {
-                    if self.integ.t >= t {
-                        break;
-                    }
-                    let seg = self
-                        .integ
-                        .next_segment(&frozen!(self))
-                        .map_err(SimError::Solver)?;
-                    self.peaks = self.segment_peaks(&seg);
-                    self.pending = Some(seg);
+                // commit the whole piece, then apply its event
+                let (t1, y1, ev) = (seg.t1, seg.y1, seg.event);
+                self.pending = false;
+                let [tension, decel] = self.peaks;
+                self.set_records(tension.max, decel.max, y1[X]);
+                self.t = t1;
+                if let Some(i) = ev {
+                    let (kinds, _) = active_events(&self.mode, &self.params);
+                    let mut y = y1;
+                    self.count_event(t1)?;
+                    self.apply(kinds[i], t1, &mut y, event);
+                    self.settle(t1, &mut y, event)?;
+                    self.integ.restart(&frozen!(self), t1, y);
                 }
+            } else {
+                if self.integ.t >= t {
+                    break;
+                }
+                self.integ
+                    .next_segment(&frozen!(self), &mut self.seg)
+                    .map_err(SimError::Solver)?;
+                self.pending = true;
+                self.peaks = segment_peaks(
+                    &frozen!(self),
+                    &mut self.integ,
+                    &mut self.seg,
+                    [self.rec.peak_rope_force, self.rec.peak_deceleration],
+                );
             }
         }
         self.t = t;
@@ -754,29 +792,6 @@ impl Arrest {
         }
     }
 
-    /// Peaks of the rope force and the deceleration over a new pending segment.
-    fn segment_peaks(&self, seg: &Segment<NS>) -> [Peak; 2] {
-        let sys = self.frozen();
-        let samples = samples(seg);
-        let peak = |record: f64, f: &dyn Fn(f64, &[f64; NS]) -> f64| {
-            let (max, at) = maximum_on(seg, &samples, record, f);
-            Peak {
-                start: f(seg.t0, &seg.y0),
-                at,
-                max,
-            }
-        };
-        let tension = peak(self.rec.peak_rope_force, &|_, y| sys.rope(y).tension);
-        let decel = if self.mode.phase == Phase::Braking {
-            peak(self.rec.peak_deceleration, &|t, y| {
-                -sys.accelerations(t, y).0
-            })
-        } else {
-            Peak::NONE
-        };
-        [tension, decel]
-    }
-
     /// Peak rope force and peak deceleration over the pending segment up to the current time,
     /// given the state `y` at the current time.
     fn peaks_until_now(&self, y: &[f64; NS]) -> (f64, f64) {
@@ -800,7 +815,7 @@ impl Arrest {
     fn outputs_at(&self, y: &[f64; NS]) -> Outputs {
         let y = *y;
         let mut rec = self.rec;
-        if self.pending.as_ref().is_some_and(|seg| self.t > seg.t0) {
+        if self.pending && self.t > self.seg.t0 {
             let (pt, pd) = self.peaks_until_now(&y);
             rec.peak_rope_force = rec.peak_rope_force.max(pt);
             if self.mode.phase == Phase::Braking {
@@ -1106,10 +1121,11 @@ impl Arrest {
         if let Some(value) = y.iter().copied().find(|x| !x.is_finite()) {
             return Err(SimError::BadInput { value });
         }
-        self.pending = None;
+        self.pending = false;
         self.t = t;
         self.integ.t = t;
         self.integ.y = *y;
+        self.integ.forget();
         Ok(())
     }
 
@@ -1172,6 +1188,7 @@ impl Arrest {
         let mut next = self.clone();
         next.settle(self.t, &mut y, event)?;
         next.integ.y = y;
+        next.integ.forget();
         *self = next;
         Ok(y.iter()
             .zip(&before)
@@ -1214,16 +1231,20 @@ impl Arrest {
         w.u64(it.stats.accepted_steps);
         w.u64(it.stats.rejected_steps);
         w.u64(it.stats.events);
-        match &self.pending {
+        match self.pending_segment() {
             None => w.u8(0),
             Some(s) => {
+                debug_assert!(s.has_dense, "a resting pending segment has its dense output");
                 w.u8(1);
                 w.f64(s.t0);
                 w.f64(s.t1);
                 w.f64s(&s.y0);
                 w.f64s(&s.y1);
+                w.f64s(&s.f0);
+                w.f64s(&s.f1);
                 w.f64(s.dense.t0);
                 w.f64(s.dense.h);
+                w.f64s(&s.dense.y0);
                 for r in &s.dense.r {
                     w.f64s(r);
                 }
@@ -1276,21 +1297,26 @@ impl Arrest {
             rejected_steps: r.u64()?,
             events: r.u64()?,
         };
+        run.integ.forget();
         run.pending = match r.u8()? {
-            0 => None,
+            0 => false,
             1 => {
-                let t0 = r.f64()?;
-                let t1 = r.f64()?;
-                let y0 = r.f64s()?;
-                let y1 = r.f64s()?;
-                let dt0 = r.f64()?;
-                let dh = r.f64()?;
-                let mut rr = [[0.0; NS]; 5];
-                for row in rr.iter_mut() {
+                let seg = &mut run.seg;
+                seg.t0 = r.f64()?;
+                seg.t1 = r.f64()?;
+                seg.y0 = r.f64s()?;
+                seg.y1 = r.f64s()?;
+                seg.f0 = r.f64s()?;
+                seg.f1 = r.f64s()?;
+                seg.dense.t0 = r.f64()?;
+                seg.dense.h = r.f64()?;
+                seg.dense.y0 = r.f64s()?;
+                for row in seg.dense.r.iter_mut() {
                     *row = r.f64s()?;
                 }
+                seg.has_dense = true;
                 let ev = r.u64()?;
-                let event = if ev == u64::MAX {
+                seg.event = if ev == u64::MAX {
                     None
                 } else {
                     let (_, n) = active_events(&mode, &params);
@@ -1299,18 +1325,7 @@ impl Arrest {
                     }
                     Some(ev as usize)
                 };
-                Some(Segment {
-                    t0,
-                    t1,
-                    y0,
-                    y1,
-                    dense: crate::solver::Dense {
-                        t0: dt0,
-                        h: dh,
-                        r: rr,
-                    },
-                    event,
-                })
+                true
             }
             _ => return Err("snapshot has a bad segment tag".into()),
         };
@@ -1337,8 +1352,13 @@ impl Arrest {
             total_events: r.u64()?,
         };
         r.finish()?;
-        if let Some(seg) = &run.pending {
-            run.peaks = run.segment_peaks(seg);
+        if run.pending {
+            run.peaks = segment_peaks(
+                &frozen!(run),
+                &mut run.integ,
+                &mut run.seg,
+                [run.rec.peak_rope_force, run.rec.peak_deceleration],
+            );
         }
         Ok(run)
     }
@@ -1511,97 +1531,120 @@ fn active_events(mode: &Mode, p: &Params) -> ([Event; MAX_EVENTS], usize) {
     (list, n)
 }
 
-/// Largest value of `f` over [a, b] of a segment: five samples, then a golden-section
-/// refinement around an interior sample maximum (skipped when that sample is clearly below
-/// `record`, which it cannot beat within a step resolved by the error control).
-/// Number of sample intervals of [`maximum_on`].
-const K: usize = 4;
-
-/// The sample times and states of [`maximum_on`] over a whole segment (shared by the
-/// quantities whose peaks are tracked).
-fn samples(seg: &Segment<NS>) -> ([f64; K + 1], [[f64; NS]; K + 1]) {
-    let (a, b) = (seg.t0, seg.t1);
-    let ts: [f64; K + 1] = std::array::from_fn(|j| {
-        if j == K {
-            b
-        } else {
-            a + (b - a) * j as f64 / K as f64
+/// The peaks of the rope force (index 0) and of the deceleration (index 1, while braking) over
+/// a new pending segment, from their values and time derivatives at the segment's ends (free:
+/// the states and derivatives there are known). Within a step resolved by the error control
+/// a quantity has at most one interior extremum; an interior maximum exists where the
+/// derivative falls from > 0 to < 0, and it is located on the dense output (built for it) only
+/// when the cubic Hermite interpolant of the ends says it can come near the record (within
+/// 10 %, several times the interpolant's error at these step sizes); a lower peak cannot
+/// change the record.
+fn segment_peaks(
+    sys: &Frozen,
+    integ: &mut Integrator<NS>,
+    seg: &mut Segment<NS>,
+    records: [f64; 2],
+) -> [Peak; 2] {
+    let q0 = sys.peak_quantities(seg.t0, &seg.y0, &seg.f0);
+    let q1 = sys.peak_quantities(seg.t1, &seg.y1, &seg.f1);
+    let tracked = if sys.mode.phase == Phase::Braking { 2 } else { 1 };
+    let mut peaks = [Peak::NONE; 2];
+    for j in 0..tracked {
+        let ((a, da), (b, db)) = (q0[j], q1[j]);
+        let (mut max, mut at) = if b > a { (b, seg.t1) } else { (a, seg.t0) };
+        let h = seg.t1 - seg.t0;
+        if da > 0.0 && db < 0.0 && h > 0.0 {
+            let estimate = hermite_max(a, da * h, b, db * h);
+            if estimate >= records[j] - 0.1 * records[j].abs() {
+                if !seg.has_dense {
+                    integ.dense_output(sys, seg);
+                }
+                let (tm, qm) = interior_max(sys, seg, j, da, db);
+                if qm > max {
+                    (max, at) = (qm, tm);
+                }
+            }
         }
-    });
-    let ys = std::array::from_fn(|j| seg.state_at(ts[j]));
-    (ts, ys)
+        peaks[j] = Peak { start: a, at, max };
+    }
+    peaks
 }
 
-fn maximum_on(
-    seg: &Segment<NS>,
-    (ts, ys): &([f64; K + 1], [[f64; NS]; K + 1]),
-    record: f64,
-    f: &dyn Fn(f64, &[f64; NS]) -> f64,
-) -> (f64, f64) {
-    let (a, b) = (seg.t0, seg.t1);
-    let mut best = f64::NEG_INFINITY;
-    let mut best_j = 0;
-    for (j, (&tj, yj)) in ts.iter().zip(ys).enumerate() {
-        let v = f(tj, yj);
-        if v > best {
-            best = v;
-            best_j = j;
+/// Largest value on s in [0, 1] of the cubic Hermite interpolant with values a, b and
+/// derivatives (per unit s) m0 > 0 > m1 at the ends.
+fn hermite_max(a: f64, m0: f64, b: f64, m1: f64) -> f64 {
+    let p = |s: f64| {
+        let s2 = s * s;
+        let s3 = s2 * s;
+        (2.0 * s3 - 3.0 * s2 + 1.0) * a
+            + (s3 - 2.0 * s2 + s) * m0
+            + (-2.0 * s3 + 3.0 * s2) * b
+            + (s3 - s2) * m1
+    };
+    // p'(s) = A s^2 + B s + m0 falls from m0 > 0 to m1 < 0: one root in (0, 1)
+    let ca = 6.0 * a + 3.0 * m0 - 6.0 * b + 3.0 * m1;
+    let cb = -6.0 * a - 4.0 * m0 + 6.0 * b - 2.0 * m1;
+    let disc = (cb * cb - 4.0 * ca * m0).max(0.0);
+    let q = -0.5 * (cb + disc.sqrt().copysign(cb));
+    let roots = [if ca != 0.0 { q / ca } else { f64::NAN }, if q != 0.0 { m0 / q } else { f64::NAN }];
+    let mut best = a.max(b);
+    for s in roots {
+        if (0.0..=1.0).contains(&s) {
+            best = best.max(p(s));
         }
     }
-    if b <= a || best < record - 1e-3 * record.abs() {
-        return (best, ts[best_j]);
-    }
-    // A best end sample is the maximum unless the function turns just inside that end.
-    let nudge = 1e-4 * (b - a);
-    if best_j == K {
-        let inside = b - nudge;
-        if f(inside, &seg.state_at(inside)) <= best {
-            return (best, b);
+    best
+}
+
+/// The interior maximum of peak quantity `j` on a segment with a dense output, where its
+/// derivative falls from `da` > 0 at t0 to `db` < 0 at t1: the root of the derivative by the
+/// Illinois method (to 1e-10 of the step), and the largest value met.
+fn interior_max(sys: &Frozen, seg: &Segment<NS>, j: usize, da: f64, db: f64) -> (f64, f64) {
+    let (mut a, mut b, mut ga, mut gb) = (seg.t0, seg.t1, da, db);
+    let tol = 1e-10 * (b - a);
+    let mut best = (seg.t0, f64::NEG_INFINITY);
+    let mut side = 0i8;
+    let mut y = [0.0; NS];
+    let mut f = [0.0; NS];
+    for _ in 0..60 {
+        if b - a <= tol {
+            break;
         }
-    } else if best_j == 0 {
-        let inside = a + nudge;
-        if f(inside, &seg.state_at(inside)) <= best {
-            return (best, a);
+        let mut t = b - gb * (b - a) / (gb - ga);
+        if !(t > a && t < b) {
+            t = 0.5 * (a + b);
         }
-    }
-    // golden-section search on the sample intervals beside the best sample (an end sample
-    // can hide a maximum just inside its interval)
-    const INV_PHI: f64 = 0.618_033_988_749_894_9;
-    let (mut lo, mut hi) = (ts[best_j.saturating_sub(1)], ts[(best_j + 1).min(K)]);
-    let mut c = hi - INV_PHI * (hi - lo);
-    let mut d = lo + INV_PHI * (hi - lo);
-    let mut fc = f(c, &seg.state_at(c));
-    let mut fd = f(d, &seg.state_at(d));
-    let tol = 1e-7 * (hi - lo);
-    while hi - lo > tol {
-        if fc > fd {
-            hi = d;
-            d = c;
-            fd = fc;
-            c = hi - INV_PHI * (hi - lo);
-            fc = f(c, &seg.state_at(c));
+        seg.dense.eval(t, &mut y);
+        sys.rhs(t, &y, &mut f);
+        let (q, dq) = sys.peak_quantities(t, &y, &f)[j];
+        if q > best.1 {
+            best = (t, q);
+        }
+        if dq > 0.0 {
+            a = t;
+            ga = dq;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
         } else {
-            lo = c;
-            c = d;
-            fc = fd;
-            d = lo + INV_PHI * (hi - lo);
-            fd = f(d, &seg.state_at(d));
+            b = t;
+            gb = dq;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
         }
     }
-    if fc > best && fc >= fd {
-        (fc, c)
-    } else if fd > best {
-        (fd, d)
-    } else {
-        (best, ts[best_j])
-    }
+    best
 }
 
 impl Frozen<'_> {
     fn rope(&self, y: &[f64; NS]) -> RopeState {
         let p = self.p;
         let length = p.rope_free_length + y[P];
-        let stiffness = p.rope_axial_stiffness / length;
+        let inv_length = 1.0 / length;
+        let stiffness = p.rope_axial_stiffness * inv_length;
         let stretch = y[DELTA];
         let elastic = stiffness * stretch;
         let relative = p.rope_damping * (y[V] - y[W]);
@@ -1624,6 +1667,7 @@ impl Frozen<'_> {
             damping,
             stretch,
             stiffness,
+            inv_length,
             span_mass,
             relative,
         }
@@ -1658,26 +1702,33 @@ impl Frozen<'_> {
     /// Car and roller accelerations (v', w') in the frozen mode.
     fn accelerations(&self, t: f64, y: &[f64; NS]) -> (f64, f64) {
         let d = self.d;
-        let mass = self.car_mass();
-        let drive = mass * d.g_sin + self.input.at(t);
         if self.mode.phase == Phase::Approach {
             return match self.mode.car {
-                Car::Moving(dir) => ((drive + self.track_force(dir)) / mass, 0.0),
+                Car::Moving(dir) => {
+                    let drive = d.m_car * d.g_sin + self.input.at(t);
+                    ((drive + self.track_force(dir)) / d.m_car, 0.0)
+                }
                 Car::Stuck => (0.0, 0.0),
             };
         }
-        let rope = self.rope(y);
+        self.braking_accelerations(self.input.at(t), &self.rope(y), self.kinetic_friction(y))
+    }
+
+    /// (v', w') while braking, given the external force, the rope and the kinetic friction of
+    /// one absorber.
+    fn braking_accelerations(&self, force: f64, rope: &RopeState, friction: f64) -> (f64, f64) {
+        let d = self.d;
         let n = d.n;
-        let mc = mass + n * rope.span_mass / 3.0;
-        let mcr = n * rope.span_mass / 6.0;
+        let drive = d.m_total * d.g_sin + force;
+        let mc = d.m_total + n * rope.span_mass / 3.0;
         let mr = n * (d.roller_mass + rope.span_mass / 3.0);
-        let friction = self.kinetic_friction(y);
         match (self.mode.car, self.mode.roller) {
             (Car::Moving(dir), Roller::Slipping) => {
+                let mcr = n * rope.span_mass / 6.0;
                 let f1 = drive + self.track_force(dir) - n * rope.tension;
                 let f2 = n * (rope.tension - friction);
-                let det = mc * mr - mcr * mcr;
-                ((mr * f1 - mcr * f2) / det, (mc * f2 - mcr * f1) / det)
+                let inv_det = 1.0 / (mc * mr - mcr * mcr);
+                ((mr * f1 - mcr * f2) * inv_det, (mc * f2 - mcr * f1) * inv_det)
             }
             (Car::Moving(dir), Roller::Stuck) => {
                 ((drive + self.track_force(dir) - n * rope.tension) / mc, 0.0)
@@ -1711,6 +1762,59 @@ impl Frozen<'_> {
             Rope::ClampHigh => Some(2.0 * elastic_rate),
             _ => None,
         }
+    }
+
+    /// The rope force of one rope and the car's deceleration, each with its time derivative,
+    /// at (t, y) with y' = f (the right-hand side there). The deceleration is meaningful while
+    /// braking; its derivative comes from differentiating the mass-matrix equation
+    /// M(p) (v', w') = F(t, y): M (v'', w'') = F' - M' (v', w').
+    fn peak_quantities(&self, _t: f64, y: &[f64; NS], f: &[f64; NS]) -> [(f64, f64); 2] {
+        let p = self.p;
+        let rope = self.rope(y);
+        if self.mode.phase == Phase::Approach {
+            return [(rope.tension, 0.0), (-f[V], 0.0)];
+        }
+        // f[X], f[P] are the car's and the rollers' velocities in the mode (0 when held)
+        let length = p.rope_free_length + y[P];
+        let elastic_rate =
+            rope.stiffness * f[DELTA] - rope.stretch * p.rope_axial_stiffness * f[P] / (length * length);
+        let tension_rate = match self.mode.rope {
+            Rope::Taut => elastic_rate + p.rope_damping * (f[V] - f[W]),
+            Rope::ClampHigh => 2.0 * elastic_rate,
+            _ => 0.0,
+        };
+        let d = self.d;
+        let n = d.n;
+        let slope = self.input.slope;
+        let jerk = match (self.mode.car, self.mode.roller) {
+            (Car::Stuck, _) => 0.0,
+            (Car::Moving(_), Roller::Stuck) => {
+                (slope - n * tension_rate) / (self.car_mass() + n * rope.span_mass / 3.0)
+            }
+            (Car::Moving(_), Roller::Slipping) => {
+                let mass = self.car_mass();
+                let mc = mass + n * rope.span_mass / 3.0;
+                let mcr = n * rope.span_mass / 6.0;
+                let mr = n * (d.roller_mass + rope.span_mass / 3.0);
+                // dF_k/dt = dF_k/dtheta theta'
+                let friction_rate = if self.mode.faded {
+                    0.0
+                } else {
+                    -d.brake_force * p.friction_fade * f[THETA]
+                };
+                let rho = if self.mode.rope == Rope::Broken {
+                    0.0
+                } else {
+                    p.rope_linear_density
+                };
+                // dM/dt = dM/dp w: d(mc) = n rho w / 3, d(mcr) = n rho w / 6, d(mr) = n rho w / 3
+                let dm = n * rho * f[P];
+                let r1 = slope - n * tension_rate - (dm / 3.0 * f[V] + dm / 6.0 * f[W]);
+                let r2 = n * (tension_rate - friction_rate) - (dm / 6.0 * f[V] + dm / 3.0 * f[W]);
+                (mr * r1 - mcr * r2) / (mc * mr - mcr * mcr)
+            }
+        };
+        [(rope.tension, tension_rate), (-f[V], -jerk)]
     }
 
     /// Holding force of one stuck roller, H = T − (m_r/6) v'.
@@ -1772,104 +1876,115 @@ impl Frozen<'_> {
 }
 
 impl System<NS> for Frozen<'_> {
+    const DYNAMIC: usize = DYNAMIC;
+
     fn rhs(&self, t: f64, y: &[f64; NS], dy: &mut [f64; NS]) {
-        let (a, b) = self.accelerations(t, y);
-        let (v, w) = match (self.mode.car, self.mode.roller) {
-            (Car::Stuck, Roller::Stuck) => (0.0, 0.0),
-            (Car::Stuck, Roller::Slipping) => (0.0, y[W]),
-            (Car::Moving(_), Roller::Stuck) => (y[V], 0.0),
-            (Car::Moving(_), Roller::Slipping) => (y[V], y[W]),
+        let d = self.d;
+        let force = self.input.at(t);
+        if self.mode.phase == Phase::Approach {
+            *dy = [0.0; NS];
+            if let Car::Moving(dir) = self.mode.car {
+                let v = y[V];
+                let track = self.track_force(dir);
+                dy[X] = v;
+                dy[V] = (d.m_car * d.g_sin + force + track) / d.m_car;
+                dy[W_TRACK] = -track * v;
+                dy[W_EXT] = force * v;
+            }
+            return;
+        }
+        let p = self.p;
+        let n = d.n;
+        let rope = self.rope(y);
+        let friction = self.kinetic_friction(y);
+        let (a, b) = self.braking_accelerations(force, &rope, friction);
+        let v = match self.mode.car {
+            Car::Moving(_) => y[V],
+            Car::Stuck => 0.0,
         };
-        let w = if self.mode.phase == Phase::Approach {
-            0.0
-        } else {
-            w
+        let w = match self.mode.roller {
+            Roller::Slipping => y[W],
+            Roller::Stuck => 0.0,
         };
         dy[X] = v;
         dy[V] = a;
         dy[P] = w;
         dy[W] = b;
-        let friction = if w != 0.0 {
-            self.kinetic_friction(y)
-        } else {
-            0.0
-        };
-        dy[THETA] = friction * w / self.p.heat_capacity;
-        dy[E_ABS] = self.d.n * friction * w;
+        dy[THETA] = friction * w * d.inv_heat_capacity;
+        dy[DELTA] = v - w;
+        dy[E_ABS] = n * friction * w;
         dy[W_TRACK] = match self.mode.car {
             Car::Moving(dir) => -self.track_force(dir) * v,
             Car::Stuck => 0.0,
         };
-        dy[W_EXT] = self.input.at(t) * v;
-        dy[DELTA] = if self.mode.phase == Phase::Braking {
-            v - w
-        } else {
-            0.0
+        dy[W_EXT] = force * v;
+        dy[W_DAMP] = n * rope.damping * (v - w);
+        let p_stiffness = match self.mode.rope {
+            Rope::Taut | Rope::ClampHigh | Rope::ClampLow => {
+                0.5 * n * rope.stretch * rope.stretch * rope.stiffness * rope.inv_length * w
+            }
+            _ => 0.0,
         };
-        if self.mode.phase == Phase::Braking {
-            let rope = self.rope(y);
-            let n = self.d.n;
-            dy[W_DAMP] = n * rope.damping * (v - w);
-            let length = self.p.rope_free_length + y[P];
-            let p_stiffness = match self.mode.rope {
-                Rope::Taut | Rope::ClampHigh | Rope::ClampLow => {
-                    0.5 * n * rope.stretch * rope.stretch * self.p.rope_axial_stiffness * w
-                        / (length * length)
-                }
-                _ => 0.0,
-            };
-            let rho = if self.mode.rope == Rope::Broken {
-                0.0
-            } else {
-                self.p.rope_linear_density
-            };
-            let p_mass = n * rho * w * (v * v + v * w + w * w) / 6.0;
-            dy[W_NEGL] = p_stiffness - p_mass;
+        let rho = if self.mode.rope == Rope::Broken {
+            0.0
         } else {
-            dy[W_DAMP] = 0.0;
-            dy[W_NEGL] = 0.0;
-        }
+            p.rope_linear_density
+        };
+        let p_mass = n * rho * w * (v * v + v * w + w * w) / 6.0;
+        dy[W_NEGL] = p_stiffness - p_mass;
     }
 
     fn events(&self, t: f64, y: &[f64; NS], g: &mut [f64; MAX_EVENTS]) -> usize {
         let (kinds, n) = active_events(&self.mode, self.p);
         for i in 0..n {
-            g[i] = match kinds[i] {
-                Event::Impact => -y[X],
-                Event::CarStop => match self.mode.car {
-                    Car::Moving(dir) => dir.sign() * y[V],
-                    Car::Stuck => 0.0,
-                },
-                Event::CarRelease => {
-                    let (force, limit) = self.car_holding(t, y);
-                    limit - force.abs()
-                }
-                Event::RollerStop => y[W],
-                Event::BreakAway => self.breakaway_force(y) - self.holding_force(t, y),
-                Event::RopeBreak => self.p.rope_breaking_force - self.rope(y).tension,
-                Event::RopeReserve => self.p.rope_reserve - y[P],
-                Event::RopeTaut => -self.rope(y).stretch,
-                Event::RopeSlack => self.rope(y).stretch,
-                Event::ClampHighEnter => {
-                    let r = self.rope(y);
-                    r.elastic - r.relative
-                }
-                Event::ClampLowEnter => {
-                    let r = self.rope(y);
-                    r.elastic + r.relative
-                }
-                Event::ClampExit => {
-                    let r = self.rope(y);
-                    match self.mode.rope {
-                        Rope::ClampHigh => r.relative - r.elastic,
-                        _ => -r.elastic - r.relative,
-                    }
-                }
-                Event::FadeOut => {
-                    1.0 - self.p.friction_fade * (y[THETA] - self.p.ambient_temperature)
-                }
-            };
+            g[i] = self.event_value(kinds[i], t, y);
         }
         n
+    }
+
+    fn event(&self, i: usize, t: f64, y: &[f64; NS]) -> f64 {
+        let (kinds, _) = active_events(&self.mode, self.p);
+        self.event_value(kinds[i], t, y)
+    }
+}
+
+impl Frozen<'_> {
+    /// The event function of switch `kind` (>= 0 while the mode holds).
+    fn event_value(&self, kind: Event, t: f64, y: &[f64; NS]) -> f64 {
+        match kind {
+            Event::Impact => -y[X],
+            Event::CarStop => match self.mode.car {
+                Car::Moving(dir) => dir.sign() * y[V],
+                Car::Stuck => 0.0,
+            },
+            Event::CarRelease => {
+                let (force, limit) = self.car_holding(t, y);
+                limit - force.abs()
+            }
+            Event::RollerStop => y[W],
+            Event::BreakAway => self.breakaway_force(y) - self.holding_force(t, y),
+            Event::RopeBreak => self.p.rope_breaking_force - self.rope(y).tension,
+            Event::RopeReserve => self.p.rope_reserve - y[P],
+            Event::RopeTaut => -self.rope(y).stretch,
+            Event::RopeSlack => self.rope(y).stretch,
+            Event::ClampHighEnter => {
+                let r = self.rope(y);
+                r.elastic - r.relative
+            }
+            Event::ClampLowEnter => {
+                let r = self.rope(y);
+                r.elastic + r.relative
+            }
+            Event::ClampExit => {
+                let r = self.rope(y);
+                match self.mode.rope {
+                    Rope::ClampHigh => r.relative - r.elastic,
+                    _ => -r.elastic - r.relative,
+                }
+            }
+            Event::FadeOut => {
+                1.0 - self.p.friction_fade * (y[THETA] - self.p.ambient_temperature)
+            }
+        }
     }
 }
