@@ -29,7 +29,7 @@ struct Run {
     events: u64,
 }
 
-fn run(params: Params, rtol: f64, log: &mut dyn FnMut(&str)) -> Run {
+fn run(params: Params, rtol: f64, log: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Run {
     let mut a = Arrest::new(params, rtol).expect("valid parameters");
     a.advance_to(T_END, log).expect("the arrest runs");
     let o = a.outputs();

@@ -197,7 +197,7 @@ impl Model for TramcarBrake {
         &mut self,
         values: &mut Values,
         t_end: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), ModelError> {
         let force = values.real(vr::EXTERNAL_FORCE);
         let t = t_end - self.start_time;
@@ -312,7 +312,7 @@ impl Model for TramcarBrake {
     fn me_event_update(
         &mut self,
         values: &Values,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<bool, ModelError> {
         let mut next = self.run.clone();
         next.set_external_force(values.real(vr::EXTERNAL_FORCE), event)

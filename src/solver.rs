@@ -535,8 +535,10 @@ impl<const N: usize> Integrator<N> {
     }
 }
 
-/// Root of event function `i` in (a, b] with g(a) >= 0 > g(b), by the Illinois method on the
-/// dense output. Returns the right end of the final bracket (where g < 0), within about
+/// Root of event function `i` in (a, b] with g(a) >= 0 > g(b), by regula falsi with the
+/// Anderson–Björck modification on the dense output; every trial point keeps at least a
+/// quarter of the tolerance from the bracket's ends, so the bracket closes once the secant
+/// has converged. Returns the right end of the final bracket (where g < 0), within about
 /// 1e-13 s (relative to max(1, |t|)).
 fn locate<const N: usize, S: System<N>>(
     sys: &S,
@@ -559,25 +561,29 @@ fn locate<const N: usize, S: System<N>>(
         } else {
             0.5 * (a + b)
         };
-        // keep strictly inside the bracket; bisect when the secant stalls at an end
-        if !(t > a && t < b && t.is_finite()) {
+        if !t.is_finite() {
             t = 0.5 * (a + b);
         }
+        let margin = 0.25 * tol;
+        t = t.clamp(a + margin, b - margin);
         dense.eval_first(t, &mut y, S::DYNAMIC);
         let gt = sys.event(i, t, &y);
         if gt >= 0.0 {
+            // the root is in (t, b]: scale the retained end's value when it is kept twice
+            if side == -1 {
+                let m = 1.0 - gt / ga;
+                gb *= if m > 0.0 { m } else { 0.5 };
+            }
             a = t;
             ga = gt;
-            if side == -1 {
-                gb *= 0.5;
-            }
             side = -1;
         } else {
+            if side == 1 {
+                let m = 1.0 - gt / gb;
+                ga *= if m > 0.0 { m } else { 0.5 };
+            }
             b = t;
             gb = gt;
-            if side == 1 {
-                ga *= 0.5;
-            }
             side = 1;
         }
     }

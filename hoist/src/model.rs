@@ -120,7 +120,7 @@ impl Model for HoistWinch {
         &mut self,
         values: &mut Values,
         t_end: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), ModelError> {
         let mut next = self.hoist.clone();
         next.set_car(values.real(vr::CAR_POSITION), values.real(vr::CAR_VELOCITY))

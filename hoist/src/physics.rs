@@ -474,7 +474,7 @@ impl Hoist {
     pub fn advance_to(
         &mut self,
         t_end: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), HoistError> {
         // also refuses a NaN target
         if t_end.is_nan() || t_end < self.time {
@@ -489,7 +489,7 @@ impl Hoist {
         Ok(())
     }
 
-    fn integrate(&mut self, t_end: f64, event: &mut dyn FnMut(&str)) -> Result<(), HoistError> {
+    fn integrate(&mut self, t_end: f64, event: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Result<(), HoistError> {
         let p = self.params;
         let eps = |t: f64| TIME_EPS * (1.0 + t.abs());
         while self.time < t_end - eps(t_end) {
@@ -684,25 +684,31 @@ fn report_events(
     now: &Flags,
     tension: f64,
     torque: f64,
-    event: &mut dyn FnMut(&str),
+    event: &mut dyn FnMut(std::fmt::Arguments<'_>),
 ) {
     if now.failed && !before.failed {
-        event(&format!(
+        event(format_args!(
             "t = {t} s: the hoist rope (coupling pin) failed; no rope force from now on"
         ));
     } else if now.slack != before.slack && !now.failed {
-        event(&if now.slack {
-            format!("t = {t} s: the hoist rope went slack")
+        if now.slack {
+            event(format_args!("t = {t} s: the hoist rope went slack"));
         } else {
-            format!("t = {t} s: the hoist rope is taut again, tension {tension} N")
-        });
+            event(format_args!(
+                "t = {t} s: the hoist rope is taut again, tension {tension} N"
+            ));
+        }
     }
     if now.saturated != before.saturated {
-        event(&if now.saturated {
-            format!("t = {t} s: the motor reached its torque limit ({torque} N.m)")
+        if now.saturated {
+            event(format_args!(
+                "t = {t} s: the motor reached its torque limit ({torque} N.m)"
+            ));
         } else {
-            format!("t = {t} s: the motor torque is below its limit again")
-        });
+            event(format_args!(
+                "t = {t} s: the motor torque is below its limit again"
+            ));
+        }
     }
 }
 

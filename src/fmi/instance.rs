@@ -1261,7 +1261,7 @@ impl<M: Model> Instance<M> {
                 let mut values = me.now.values.clone();
                 let logger = &me.logger;
                 let model = me.now.model.as_mut().expect("a model exists in state stepComplete");
-                let mut event = |what: &str| {
+                let mut event = |what: std::fmt::Arguments<'_>| {
                     logger.log(Status::Ok, LOG_EVENTS, || {
                         format!("fmi2DoStep: event in the step from t = {now} to {t_end}: {what}")
                     })
@@ -1460,7 +1460,7 @@ impl<M: Model> Instance<M> {
             me.sync_inputs()?;
             let t = me.now.time;
             let logger = &me.logger;
-            let mut event = |what: &str| {
+            let mut event = |what: std::fmt::Arguments<'_>| {
                 logger.log(Status::Ok, LOG_EVENTS, || {
                     format!("fmi2NewDiscreteStates: event at t = {t}: {what}")
                 })

@@ -105,7 +105,7 @@ pub trait Model: Clone + Send + 'static {
         &mut self,
         values: &mut Values,
         t_end: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), ModelError>;
 
     /// Set the `order`-th time derivative of the continuous Real input `vr` for the next
@@ -176,7 +176,7 @@ pub trait Model: Clone + Send + 'static {
     fn me_event_update(
         &mut self,
         values: &Values,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<bool, ModelError> {
         let _ = (values, event);
         Err(ModelError("Model Exchange is not supported".into()))

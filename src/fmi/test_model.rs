@@ -203,7 +203,7 @@ impl Model for FallingMass {
         &mut self,
         values: &mut Values,
         t_end: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), ModelError> {
         let force = values.real(FORCE);
         if force == -1234.5 {
@@ -258,7 +258,7 @@ impl Model for FallingMass {
                     -self.height / self.velocity
                 }
             };
-            event(&format!("touch-down at t = {}", self.time + s));
+            event(format_args!("touch-down at t = {}", self.time + s));
             self.height = 0.0;
             self.velocity = 0.0;
             self.acceleration = 0.0;
@@ -393,7 +393,7 @@ impl Model for Rigid {
         &mut self,
         values: &mut Values,
         t_end: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), ModelError> {
         self.0.do_step(values, t_end, event)
     }
@@ -494,7 +494,7 @@ impl Model for MeBall {
         &mut self,
         values: &mut Values,
         t_end: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), ModelError> {
         self.ball.do_step(values, t_end, event)
     }
@@ -558,7 +558,7 @@ impl Model for MeBall {
     fn me_event_update(
         &mut self,
         values: &Values,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<bool, ModelError> {
         let force = values.real(FORCE);
         if force.abs() > f64::from(self.ball.limit) {
@@ -571,7 +571,7 @@ impl Model for MeBall {
         self.force = force;
         self.gravity = values.real(GRAVITY);
         if !self.ball.landed && self.ball.height <= 0.0 {
-            event(&format!("touch-down at t = {}", self.ball.time));
+            event(format_args!("touch-down at t = {}", self.ball.time));
             self.ball.landed = true;
             self.ball.height = 0.0;
             self.ball.velocity = 0.0;

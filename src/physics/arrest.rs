@@ -247,6 +247,8 @@ struct RopeState {
     stiffness: f64,
     /// 1 / l.
     inv_length: f64,
+    /// See [`Span::inv_mass`].
+    inv_mass: f64,
     /// Span mass m_r = rho l (0 when broken).
     span_mass: f64,
     /// c (v - w).
@@ -450,6 +452,61 @@ struct Frozen<'a> {
     d: &'a Derived,
     mode: Mode,
     input: Input,
+    /// The rope geometry at one pay-out, for this mode: while the rollers stand still every
+    /// stage of a step has the same pay-out, and the divisions are done once.
+    span: Span,
+}
+
+/// What depends on the pay-out p alone: 1 / l, k = EA / l, the span mass and the inverse of
+/// the mass (matrix) the mode's accelerations divide by.
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    p: f64,
+    inv_length: f64,
+    stiffness: f64,
+    span_mass: f64,
+    /// 1 / det M (car and rollers moving), 1 / m_c (car alone), 1 / m_r (rollers alone).
+    inv_mass: f64,
+}
+
+impl Span {
+    /// No cached geometry (matches no pay-out).
+    const NONE: Span = Span {
+        p: f64::NAN,
+        inv_length: f64::NAN,
+        stiffness: f64::NAN,
+        span_mass: f64::NAN,
+        inv_mass: f64::NAN,
+    };
+
+    fn of(p: &Params, d: &Derived, mode: &Mode, payout: f64) -> Span {
+        let length = p.rope_free_length + payout;
+        let inv_length = 1.0 / length;
+        let span_mass = if mode.rope == Rope::Broken {
+            0.0
+        } else {
+            p.rope_linear_density * length
+        };
+        let n = d.n;
+        let mc = d.m_total + n * span_mass / 3.0;
+        let mr = n * (d.roller_mass + span_mass / 3.0);
+        let inv_mass = match (mode.car, mode.roller) {
+            (Car::Moving(_), Roller::Slipping) => {
+                let mcr = n * span_mass / 6.0;
+                1.0 / (mc * mr - mcr * mcr)
+            }
+            (Car::Moving(_), Roller::Stuck) => 1.0 / mc,
+            (Car::Stuck, Roller::Slipping) => 1.0 / mr,
+            (Car::Stuck, Roller::Stuck) => 0.0,
+        };
+        Span {
+            p: payout,
+            inv_length,
+            stiffness: p.rope_axial_stiffness * inv_length,
+            span_mass,
+            inv_mass,
+        }
+    }
 }
 
 const MAX_BURST: u32 = 200;
@@ -469,6 +526,18 @@ macro_rules! frozen {
             d: &$run.d,
             mode: $run.mode,
             input: $run.input,
+            span: Span::NONE,
+        }
+    };
+}
+
+/// The frozen system for the integrator's next step, with the rope geometry at the step's
+/// start cached.
+macro_rules! stepping {
+    ($run:expr) => {
+        Frozen {
+            span: Span::of(&$run.params, &$run.d, &$run.mode, $run.integ.y[P]),
+            ..frozen!($run)
         }
     };
 }
@@ -531,6 +600,7 @@ impl Arrest {
             d: &d,
             mode,
             input: NO_INPUT,
+            span: Span::NONE,
         };
         let integ = Integrator::new(&frozen, 0.0, y, rtol, atol, 1.0);
         let mut run = Arrest {
@@ -599,12 +669,7 @@ impl Arrest {
     }
 
     fn frozen(&self) -> Frozen<'_> {
-        Frozen {
-            p: &self.params,
-            d: &self.d,
-            mode: self.mode,
-            input: self.input,
-        }
+        frozen!(self)
     }
 
     fn rope_at(&self, y: &[f64; NS], mode: Mode) -> RopeState {
@@ -626,7 +691,7 @@ impl Arrest {
         &mut self,
         force: f64,
         slope: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), SimError> {
         for value in [force, slope] {
             if !value.is_finite() {
@@ -662,7 +727,7 @@ impl Arrest {
     pub fn set_external_force(
         &mut self,
         force: f64,
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), SimError> {
         self.set_input(force, 0.0, event)
     }
@@ -682,7 +747,7 @@ impl Arrest {
     /// Advance to time `t` (>= the current time). `event` receives one message per mode switch.
     /// The result does not depend on how a run is cut into calls: the integrator takes its own
     /// steps and the outputs at `t` come from the dense output.
-    pub fn advance_to(&mut self, t: f64, event: &mut dyn FnMut(&str)) -> Result<(), SimError> {
+    pub fn advance_to(&mut self, t: f64, event: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Result<(), SimError> {
         if !(t.is_finite() && t >= self.t) {
             return Err(SimError::BadTime { t, now: self.t });
         }
@@ -699,7 +764,7 @@ impl Arrest {
         r
     }
 
-    fn advance_inner(&mut self, t: f64, event: &mut dyn FnMut(&str)) -> Result<(), SimError> {
+    fn advance_inner(&mut self, t: f64, event: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Result<(), SimError> {
         loop {
             if self.pending {
                 let seg = &self.seg;
@@ -729,7 +794,7 @@ impl Arrest {
                     break;
                 }
                 self.integ
-                    .next_segment(&frozen!(self), &mut self.seg)
+                    .next_segment(&stepping!(self), &mut self.seg)
                     .map_err(SimError::Solver)?;
                 self.pending = true;
                 self.peaks = segment_peaks(
@@ -766,7 +831,7 @@ impl Arrest {
         &mut self,
         t: f64,
         y: &mut [f64; NS],
-        event: &mut dyn FnMut(&str),
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), SimError> {
         for _ in 0..64 {
             let (kinds, n) = active_events(&self.mode, &self.params);
@@ -938,7 +1003,7 @@ impl Arrest {
     }
 
     /// Apply one mode switch at time `t` to the state `y` (in place).
-    fn apply(&mut self, ev: Event, t: f64, y: &mut [f64; NS], log: &mut dyn FnMut(&str)) {
+    fn apply(&mut self, ev: Event, t: f64, y: &mut [f64; NS], log: &mut dyn FnMut(std::fmt::Arguments<'_>)) {
         let p = self.params;
         match ev {
             Event::Impact => {
@@ -961,7 +1026,7 @@ impl Arrest {
                 self.rec.impact_velocity = v_before;
                 self.rec.max_position = y[X].max(0.0);
                 self.rec.impact_loss = ke_before - self.frozen().kinetic_energy(y);
-                log(&format!(
+                log(format_args!(
                     "t = {t:.9} s: impact with the door at {v_before:.6} m/s; car and door move on at {:.6} m/s",
                     y[V]
                 ));
@@ -975,12 +1040,12 @@ impl Arrest {
                 }
                 if self.mode.phase == Phase::Braking && self.rec.arrest_time == 0.0 {
                     self.rec.arrest_time = (t - self.rec.impact_time).max(f64::MIN_POSITIVE);
-                    log(&format!(
+                    log(format_args!(
                         "t = {t:.9} s: first stop of the car, {:.6} m past the door",
                         y[X]
                     ));
                 } else {
-                    log(&format!(
+                    log(format_args!(
                         "t = {t:.9} s: car stops at x = {:.6} m ({})",
                         y[X],
                         if self.mode.car == Car::Stuck {
@@ -994,7 +1059,7 @@ impl Arrest {
             Event::CarRelease => {
                 let (force, _) = self.frozen().car_holding(t, y);
                 self.mode.car = Car::Moving(Dir::of(force));
-                log(&format!("t = {t:.9} s: car breaks loose ({force:.3} N)"));
+                log(format_args!("t = {t:.9} s: car breaks loose ({force:.3} N)"));
             }
             Event::RollerStop => {
                 y[W] = 0.0;
@@ -1005,14 +1070,14 @@ impl Arrest {
                 let hold = self.frozen_with(stuck).holding_force(t, y);
                 if hold <= self.frozen().breakaway_force(y) {
                     self.mode.roller = Roller::Stuck;
-                    log(&format!(
+                    log(format_args!(
                         "t = {t:.9} s: rollers stop and stick (holding force {hold:.3} N)"
                     ));
                 }
             }
             Event::BreakAway => {
                 self.mode.roller = Roller::Slipping;
-                log(&format!(
+                log(format_args!(
                     "t = {t:.9} s: absorbers break away (rope force {:.3} N)",
                     self.frozen().rope(y).tension
                 ));
@@ -1024,7 +1089,7 @@ impl Arrest {
                 self.mode.rope = Rope::Broken;
                 let after = self.frozen().kinetic_energy(y);
                 self.rec.event_losses += lost - after;
-                log(&format!(
+                log(format_args!(
                     "t = {t:.9} s: braking rope breaks at {tension:.3} N"
                 ));
             }
@@ -1034,14 +1099,14 @@ impl Arrest {
                 self.mode.exhausted = true;
                 self.mode.roller = Roller::Stuck;
                 self.rec.event_losses += ke_before - self.frozen().kinetic_energy(y);
-                log(&format!(
+                log(format_args!(
                     "t = {t:.9} s: rope reserve exhausted at pay-out {:.6} m; rope end anchored",
                     y[P]
                 ));
             }
             Event::FadeOut => {
                 self.mode.faded = true;
-                log(&format!(
+                log(format_args!(
                     "t = {t:.9} s: friction faded out at plate temperature {:.3} K",
                     y[THETA]
                 ));
@@ -1054,7 +1119,7 @@ impl Arrest {
                 let old = self.mode.rope;
                 self.mode.rope = self.classify_rope(y);
                 if matches!(ev, Event::RopeTaut | Event::RopeSlack) && old != self.mode.rope {
-                    log(&format!(
+                    log(format_args!(
                         "t = {t:.9} s: rope {:?} -> {:?}",
                         old, self.mode.rope
                     ));
@@ -1180,7 +1245,7 @@ impl Arrest {
     /// Event iteration at the current time: apply every mode switch whose event function is
     /// negative (impact jump, stops, break-away, ...). Returns whether the continuous states
     /// changed (their new values are in `me_states`).
-    pub fn me_event_update(&mut self, event: &mut dyn FnMut(&str)) -> Result<bool, SimError> {
+    pub fn me_event_update(&mut self, event: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Result<bool, SimError> {
         // the extremes at the event instant (a rope-force peak is one)
         self.me_completed_step();
         let before = self.state_now();
@@ -1640,19 +1705,22 @@ fn interior_max(sys: &Frozen, seg: &Segment<NS>, j: usize, da: f64, db: f64) -> 
 }
 
 impl Frozen<'_> {
+    /// The rope geometry at pay-out `payout` (cached for the step's pay-out).
+    fn span(&self, payout: f64) -> Span {
+        if payout.to_bits() == self.span.p.to_bits() {
+            self.span
+        } else {
+            Span::of(self.p, self.d, &self.mode, payout)
+        }
+    }
+
     fn rope(&self, y: &[f64; NS]) -> RopeState {
         let p = self.p;
-        let length = p.rope_free_length + y[P];
-        let inv_length = 1.0 / length;
-        let stiffness = p.rope_axial_stiffness * inv_length;
+        let span = self.span(y[P]);
+        let stiffness = span.stiffness;
         let stretch = y[DELTA];
         let elastic = stiffness * stretch;
         let relative = p.rope_damping * (y[V] - y[W]);
-        let span_mass = if self.mode.rope == Rope::Broken {
-            0.0
-        } else {
-            p.rope_linear_density * length
-        };
         let (tension, damping) = match (self.mode.phase, self.mode.rope) {
             // Before the impact the ropes hold the door at their pretension.
             (Phase::Approach, _) => (p.rope_preload, 0.0),
@@ -1667,8 +1735,9 @@ impl Frozen<'_> {
             damping,
             stretch,
             stiffness,
-            inv_length,
-            span_mass,
+            inv_length: span.inv_length,
+            span_mass: span.span_mass,
+            inv_mass: span.inv_mass,
             relative,
         }
     }
@@ -1720,20 +1789,23 @@ impl Frozen<'_> {
         let d = self.d;
         let n = d.n;
         let drive = d.m_total * d.g_sin + force;
-        let mc = d.m_total + n * rope.span_mass / 3.0;
-        let mr = n * (d.roller_mass + rope.span_mass / 3.0);
         match (self.mode.car, self.mode.roller) {
             (Car::Moving(dir), Roller::Slipping) => {
+                let mc = d.m_total + n * rope.span_mass / 3.0;
+                let mr = n * (d.roller_mass + rope.span_mass / 3.0);
                 let mcr = n * rope.span_mass / 6.0;
                 let f1 = drive + self.track_force(dir) - n * rope.tension;
                 let f2 = n * (rope.tension - friction);
-                let inv_det = 1.0 / (mc * mr - mcr * mcr);
-                ((mr * f1 - mcr * f2) * inv_det, (mc * f2 - mcr * f1) * inv_det)
+                (
+                    (mr * f1 - mcr * f2) * rope.inv_mass,
+                    (mc * f2 - mcr * f1) * rope.inv_mass,
+                )
             }
-            (Car::Moving(dir), Roller::Stuck) => {
-                ((drive + self.track_force(dir) - n * rope.tension) / mc, 0.0)
-            }
-            (Car::Stuck, Roller::Slipping) => (0.0, n * (rope.tension - friction) / mr),
+            (Car::Moving(dir), Roller::Stuck) => (
+                (drive + self.track_force(dir) - n * rope.tension) * rope.inv_mass,
+                0.0,
+            ),
+            (Car::Stuck, Roller::Slipping) => (0.0, n * (rope.tension - friction) * rope.inv_mass),
             (Car::Stuck, Roller::Stuck) => (0.0, 0.0),
         }
     }
@@ -1837,6 +1909,7 @@ impl Frozen<'_> {
                     car: Car::Stuck,
                     ..self.mode
                 },
+                span: Span::NONE,
                 ..*self
             };
             let rope = self.rope(y);
@@ -1936,21 +2009,22 @@ impl System<NS> for Frozen<'_> {
 
     fn events(&self, t: f64, y: &[f64; NS], g: &mut [f64; MAX_EVENTS]) -> usize {
         let (kinds, n) = active_events(&self.mode, self.p);
+        let rope = self.rope(y);
         for i in 0..n {
-            g[i] = self.event_value(kinds[i], t, y);
+            g[i] = self.event_value(kinds[i], t, y, &rope);
         }
         n
     }
 
     fn event(&self, i: usize, t: f64, y: &[f64; NS]) -> f64 {
         let (kinds, _) = active_events(&self.mode, self.p);
-        self.event_value(kinds[i], t, y)
+        self.event_value(kinds[i], t, y, &self.rope(y))
     }
 }
 
 impl Frozen<'_> {
     /// The event function of switch `kind` (>= 0 while the mode holds).
-    fn event_value(&self, kind: Event, t: f64, y: &[f64; NS]) -> f64 {
+    fn event_value(&self, kind: Event, t: f64, y: &[f64; NS], r: &RopeState) -> f64 {
         match kind {
             Event::Impact => -y[X],
             Event::CarStop => match self.mode.car {
@@ -1963,20 +2037,13 @@ impl Frozen<'_> {
             }
             Event::RollerStop => y[W],
             Event::BreakAway => self.breakaway_force(y) - self.holding_force(t, y),
-            Event::RopeBreak => self.p.rope_breaking_force - self.rope(y).tension,
+            Event::RopeBreak => self.p.rope_breaking_force - r.tension,
             Event::RopeReserve => self.p.rope_reserve - y[P],
-            Event::RopeTaut => -self.rope(y).stretch,
-            Event::RopeSlack => self.rope(y).stretch,
-            Event::ClampHighEnter => {
-                let r = self.rope(y);
-                r.elastic - r.relative
-            }
-            Event::ClampLowEnter => {
-                let r = self.rope(y);
-                r.elastic + r.relative
-            }
+            Event::RopeTaut => -r.stretch,
+            Event::RopeSlack => r.stretch,
+            Event::ClampHighEnter => r.elastic - r.relative,
+            Event::ClampLowEnter => r.elastic + r.relative,
             Event::ClampExit => {
-                let r = self.rope(y);
                 match self.mode.rope {
                     Rope::ClampHigh => r.relative - r.elastic,
                     _ => -r.elastic - r.relative,
