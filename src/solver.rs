@@ -28,6 +28,11 @@ pub trait System<const N: usize> {
     const DYNAMIC: usize = N;
     /// The right-hand side f(t, y).
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
+    /// The components `0..DYNAMIC` of f(t, y) (the others may be left as they are): used for
+    /// the stages whose quadrature derivatives the method never reads.
+    fn rhs_dynamic(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        self.rhs(t, y, dy)
+    }
     /// Fill `g` with the active event functions and return how many there are. A function is
     /// `>= 0` while the current mode is valid; an event is a crossing to `< 0`.
     fn events(&self, t: f64, y: &[f64; N], g: &mut [f64; MAX_EVENTS]) -> usize;
@@ -232,12 +237,27 @@ pub struct Integrator<const N: usize> {
     scratch: Scratch<N>,
 }
 
-/// x^(-1/8) by three square roots (the step-size control's factor; cheaper than `powf`).
+/// x^(-1/8) for x > 0, to about 1e-5 relative: the step-size control's factor (multiplied by
+/// a safety factor and clamped, so it needs no more), which lies on the path from one step to
+/// the next. A first guess from the exponent bits, then two Newton steps on y^-8 = x.
 fn inv_eighth_root(x: f64) -> f64 {
-    1.0 / x.sqrt().sqrt().sqrt()
+    if !(x > 0.0 && x.is_finite()) {
+        return if x == 0.0 { f64::INFINITY } else { f64::NAN };
+    }
+    // bits(x) ~ 2^52 (log2 x + 1023): dividing the logarithm by -8 is linear in the bits
+    const MAGIC: u64 = 1023 << 52;
+    let guess = f64::from_bits(MAGIC + MAGIC / 8 - (x.to_bits() / 8));
+    let newton = |y: f64| {
+        let y2 = y * y;
+        let y4 = y2 * y2;
+        y * (9.0 - x * y4 * y4) * 0.125
+    };
+    newton(newton(newton(guess)))
 }
 
-/// `out[i] = y[i] + h * sum_j c_j k[j][i]` for the components `i < n`.
+/// `out[i] = y[i] + h * sum_j c_j k[j][i]` for the components `i < n`. The stages are a chain
+/// of dependent computations and the last term of a row is the stage just computed, so that
+/// term is added last, to a sum formed while it was being computed.
 #[inline(always)]
 fn combine<const N: usize, const M: usize>(
     out: &mut [f64; N],
@@ -248,13 +268,15 @@ fn combine<const N: usize, const M: usize>(
     n: usize,
 ) {
     let mut acc = [0.0; N];
-    for &(j, a) in c {
+    for &(j, a) in &c[..M - 1] {
         for i in 0..n {
             acc[i] += a * k[j][i];
         }
     }
+    let (last, a_last) = c[M - 1];
+    let ha = h * a_last;
     for i in 0..n {
-        out[i] = y[i] + h * acc[i];
+        out[i] = (y[i] + h * acc[i]) + ha * k[last][i];
     }
 }
 
@@ -307,10 +329,11 @@ impl<const N: usize> Integrator<N> {
     /// Hairer's starting step heuristic (for a method of order 8).
     fn initial_step<S: System<N>>(&mut self, sys: &S) -> f64 {
         let (mut d0, mut d1) = (0.0f64, 0.0f64);
+        let mut inv_scale = [0.0; N];
         for i in 0..N {
-            let sc = self.scale(i, self.y[i], self.y[i]);
-            d0 += (self.y[i] / sc).powi(2);
-            d1 += (self.k1[i] / sc).powi(2);
+            inv_scale[i] = 1.0 / self.scale(i, self.y[i], self.y[i]);
+            d0 += (self.y[i] * inv_scale[i]).powi(2);
+            d1 += (self.k1[i] * inv_scale[i]).powi(2);
         }
         let (d0, d1) = ((d0 / N as f64).sqrt(), (d1 / N as f64).sqrt());
         let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
@@ -328,8 +351,7 @@ impl<const N: usize> Integrator<N> {
         self.stats.rhs_evaluations += 1;
         let mut d2 = 0.0f64;
         for i in 0..N {
-            let sc = self.scale(i, self.y[i], self.y[i]);
-            d2 += ((f1[i] - self.k1[i]) / sc).powi(2);
+            d2 += ((f1[i] - self.k1[i]) * inv_scale[i]).powi(2);
         }
         let d2 = (d2 / N as f64).sqrt() / h0;
         let h1 = if d1.max(d2) <= 1e-15 {
@@ -499,10 +521,18 @@ impl<const N: usize> Integrator<N> {
                 sys.rhs(t + C[$s] * h, &yt, &mut sc.k[$s]);
             }};
         }
-        stage!(1, A1);
-        stage!(2, A2);
-        stage!(3, A3);
-        stage!(4, A4);
+        // stages 2 to 5 enter only later stages (the weights, the error estimate and the
+        // dense output give them 0): their quadrature derivatives are never read
+        macro_rules! inner_stage {
+            ($s:expr, $a:expr) => {{
+                combine(&mut yt, &y, h, &sc.k, &$a, d);
+                sys.rhs_dynamic(t + C[$s] * h, &yt, &mut sc.k[$s]);
+            }};
+        }
+        inner_stage!(1, A1);
+        inner_stage!(2, A2);
+        inner_stage!(3, A3);
+        inner_stage!(4, A4);
         stage!(5, A5);
         stage!(6, A6);
         stage!(7, A7);

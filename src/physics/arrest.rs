@@ -479,9 +479,9 @@ impl Span {
         inv_mass: f64::NAN,
     };
 
+    #[inline(always)]
     fn of(p: &Params, d: &Derived, mode: &Mode, payout: f64) -> Span {
         let length = p.rope_free_length + payout;
-        let inv_length = 1.0 / length;
         let span_mass = if mode.rope == Rope::Broken {
             0.0
         } else {
@@ -490,6 +490,7 @@ impl Span {
         let n = d.n;
         let mc = d.m_total + n * span_mass / 3.0;
         let mr = n * (d.roller_mass + span_mass / 3.0);
+        let inv_length = 1.0 / length;
         let inv_mass = match (mode.car, mode.roller) {
             (Car::Moving(_), Roller::Slipping) => {
                 let mcr = n * span_mass / 6.0;
@@ -1706,6 +1707,7 @@ fn interior_max(sys: &Frozen, seg: &Segment<NS>, j: usize, da: f64, db: f64) -> 
 
 impl Frozen<'_> {
     /// The rope geometry at pay-out `payout` (cached for the step's pay-out).
+    #[inline(always)]
     fn span(&self, payout: f64) -> Span {
         if payout.to_bits() == self.span.p.to_bits() {
             self.span
@@ -1714,6 +1716,7 @@ impl Frozen<'_> {
         }
     }
 
+    #[inline(always)]
     fn rope(&self, y: &[f64; NS]) -> RopeState {
         let p = self.p;
         let span = self.span(y[P]);
@@ -1743,6 +1746,7 @@ impl Frozen<'_> {
     }
 
     /// Kinetic braking force of one absorber at the current plate temperature.
+    #[inline(always)]
     fn kinetic_friction(&self, y: &[f64; NS]) -> f64 {
         if self.mode.faded {
             return 0.0;
@@ -1756,6 +1760,7 @@ impl Frozen<'_> {
     }
 
     /// Track resistance force on the moving car (N, along the incline).
+    #[inline(always)]
     fn track_force(&self, dir: Dir) -> f64 {
         let mass = self.car_mass();
         -self.p.travel_resistance * mass * self.d.g_cos * dir.sign()
@@ -1785,6 +1790,7 @@ impl Frozen<'_> {
 
     /// (v', w') while braking, given the external force, the rope and the kinetic friction of
     /// one absorber.
+    #[inline(always)]
     fn braking_accelerations(&self, force: f64, rope: &RopeState, friction: f64) -> (f64, f64) {
         let d = self.d;
         let n = d.n;
@@ -1952,6 +1958,32 @@ impl System<NS> for Frozen<'_> {
     const DYNAMIC: usize = DYNAMIC;
 
     fn rhs(&self, t: f64, y: &[f64; NS], dy: &mut [f64; NS]) {
+        self.derivatives::<true>(t, y, dy)
+    }
+
+    fn rhs_dynamic(&self, t: f64, y: &[f64; NS], dy: &mut [f64; NS]) {
+        self.derivatives::<false>(t, y, dy)
+    }
+
+    fn events(&self, t: f64, y: &[f64; NS], g: &mut [f64; MAX_EVENTS]) -> usize {
+        let (kinds, n) = active_events(&self.mode, self.p);
+        let rope = self.rope(y);
+        for i in 0..n {
+            g[i] = self.event_value(kinds[i], t, y, &rope);
+        }
+        n
+    }
+
+    fn event(&self, i: usize, t: f64, y: &[f64; NS]) -> f64 {
+        let (kinds, _) = active_events(&self.mode, self.p);
+        self.event_value(kinds[i], t, y, &self.rope(y))
+    }
+}
+
+impl Frozen<'_> {
+    /// The right-hand side; with `QUADRATURES` false only the dynamic components.
+    #[inline(always)]
+    fn derivatives<const QUADRATURES: bool>(&self, t: f64, y: &[f64; NS], dy: &mut [f64; NS]) {
         let d = self.d;
         let force = self.input.at(t);
         if self.mode.phase == Phase::Approach {
@@ -1985,6 +2017,9 @@ impl System<NS> for Frozen<'_> {
         dy[W] = b;
         dy[THETA] = friction * w * d.inv_heat_capacity;
         dy[DELTA] = v - w;
+        if !QUADRATURES {
+            return;
+        }
         dy[E_ABS] = n * friction * w;
         dy[W_TRACK] = match self.mode.car {
             Car::Moving(dir) => -self.track_force(dir) * v,
@@ -2007,22 +2042,6 @@ impl System<NS> for Frozen<'_> {
         dy[W_NEGL] = p_stiffness - p_mass;
     }
 
-    fn events(&self, t: f64, y: &[f64; NS], g: &mut [f64; MAX_EVENTS]) -> usize {
-        let (kinds, n) = active_events(&self.mode, self.p);
-        let rope = self.rope(y);
-        for i in 0..n {
-            g[i] = self.event_value(kinds[i], t, y, &rope);
-        }
-        n
-    }
-
-    fn event(&self, i: usize, t: f64, y: &[f64; NS]) -> f64 {
-        let (kinds, _) = active_events(&self.mode, self.p);
-        self.event_value(kinds[i], t, y, &self.rope(y))
-    }
-}
-
-impl Frozen<'_> {
     /// The event function of switch `kind` (>= 0 while the mode holds).
     fn event_value(&self, kind: Event, t: f64, y: &[f64; NS], r: &RopeState) -> f64 {
         match kind {
@@ -2036,7 +2055,10 @@ impl Frozen<'_> {
                 limit - force.abs()
             }
             Event::RollerStop => y[W],
-            Event::BreakAway => self.breakaway_force(y) - self.holding_force(t, y),
+            Event::BreakAway => {
+                let (a, _) = self.braking_accelerations(self.input.at(t), r, self.kinetic_friction(y));
+                self.breakaway_force(y) - (r.tension - r.span_mass / 6.0 * a)
+            }
             Event::RopeBreak => self.p.rope_breaking_force - r.tension,
             Event::RopeReserve => self.p.rope_reserve - y[P],
             Event::RopeTaut => -r.stretch,
