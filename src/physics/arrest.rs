@@ -9,6 +9,7 @@
 
 use super::codec::{Reader, Writer};
 use super::params::{ParamError, Params};
+use std::cell::Cell;
 use crate::solver::{Integrator, Segment, SolverError, Stats, System, MAX_EVENTS};
 
 /// Number of continuous states.
@@ -446,15 +447,16 @@ impl PartialEq for Arrest {
 }
 
 /// The system seen by the integrator: the model frozen in one mode with a given input.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct Frozen<'a> {
     p: &'a Params,
     d: &'a Derived,
     mode: Mode,
     input: Input,
-    /// The rope geometry at one pay-out, for this mode: while the rollers stand still every
-    /// stage of a step has the same pay-out, and the divisions are done once.
-    span: Span,
+    /// The rope geometry at the last pay-out asked for, in this mode: while the rollers stand
+    /// still every stage of a step has the same pay-out, and the event functions and peaks at
+    /// a step's end read the geometry its last stage made, so the divisions are done once.
+    span: Cell<Span>,
 }
 
 /// What depends on the pay-out p alone: 1 / l, k = EA / l, the span mass and the inverse of
@@ -527,7 +529,7 @@ macro_rules! frozen {
             d: &$run.d,
             mode: $run.mode,
             input: $run.input,
-            span: Span::NONE,
+            span: Cell::new(Span::NONE),
         }
     };
 }
@@ -537,7 +539,7 @@ macro_rules! frozen {
 macro_rules! stepping {
     ($run:expr) => {
         Frozen {
-            span: Span::of(&$run.params, &$run.d, &$run.mode, $run.integ.y[P]),
+            span: Cell::new(Span::of(&$run.params, &$run.d, &$run.mode, $run.integ.y[P])),
             ..frozen!($run)
         }
     };
@@ -601,7 +603,7 @@ impl Arrest {
             d: &d,
             mode,
             input: NO_INPUT,
-            span: Span::NONE,
+            span: Cell::new(Span::NONE),
         };
         let integ = Integrator::new(&frozen, 0.0, y, rtol, atol, 1.0);
         let mut run = Arrest {
@@ -794,12 +796,13 @@ impl Arrest {
                 if self.integ.t >= t {
                     break;
                 }
+                let sys = stepping!(self);
                 self.integ
-                    .next_segment(&stepping!(self), &mut self.seg)
+                    .next_segment(&sys, &mut self.seg)
                     .map_err(SimError::Solver)?;
                 self.pending = true;
                 self.peaks = segment_peaks(
-                    &frozen!(self),
+                    &sys,
                     &mut self.integ,
                     &mut self.seg,
                     [self.rec.peak_rope_force, self.rec.peak_deceleration],
@@ -1709,10 +1712,13 @@ impl Frozen<'_> {
     /// The rope geometry at pay-out `payout` (cached for the step's pay-out).
     #[inline(always)]
     fn span(&self, payout: f64) -> Span {
-        if payout.to_bits() == self.span.p.to_bits() {
-            self.span
+        let last = self.span.get();
+        if payout.to_bits() == last.p.to_bits() {
+            last
         } else {
-            Span::of(self.p, self.d, &self.mode, payout)
+            let span = Span::of(self.p, self.d, &self.mode, payout);
+            self.span.set(span);
+            span
         }
     }
 
@@ -1915,7 +1921,7 @@ impl Frozen<'_> {
                     car: Car::Stuck,
                     ..self.mode
                 },
-                span: Span::NONE,
+                span: Cell::new(Span::NONE),
                 ..*self
             };
             let rope = self.rope(y);
