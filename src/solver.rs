@@ -11,7 +11,8 @@
 //!   (an event inside the step, or the caller asking for it with
 //!   [`Integrator::dense_output`]); the stage derivatives of the last step are kept for that;
 //! - components `System::DYNAMIC..N` are quadratures (the right-hand side and the event
-//!   functions do not read them), so the stages compute only the dynamic components;
+//!   functions do not read them), and the right-hand side may read even fewer
+//!   ([`System::stage_components`]), so the stages compute only what it reads;
 //! - the event functions at the end of an accepted step are kept as the next step's start values.
 
 // The Runge-Kutta stage loops index several arrays in lockstep; index loops read best there.
@@ -26,6 +27,11 @@ pub trait System<const N: usize> {
     /// quadratures: [`System::rhs`] and the event functions must not read them (the stages do
     /// not compute them).
     const DYNAMIC: usize = N;
+    /// How many leading components the right-hand side reads (at most `DYNAMIC`); the stages
+    /// compute only these (the others are needed at the step's end alone).
+    fn stage_components(&self) -> usize {
+        Self::DYNAMIC
+    }
     /// The right-hand side f(t, y).
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
     /// The components `0..DYNAMIC` of f(t, y) (the others may be left as they are): used for
@@ -507,9 +513,26 @@ impl<const N: usize> Integrator<N> {
     /// One DOP853 step of size h from (t, y): fills the stage derivatives (the last one is
     /// f(t + h, y1)), writes y1 and returns the error norm.
     fn try_step<S: System<N>>(&mut self, sys: &S, h: f64, y1: &mut [f64; N]) -> f64 {
+        // the stage loops with their length known to the compiler
+        match sys.stage_components() {
+            4 => self.try_step_with::<S, 4>(sys, h, y1),
+            5 => self.try_step_with::<S, 5>(sys, h, y1),
+            6 => self.try_step_with::<S, 6>(sys, h, y1),
+            _ => self.try_step_with::<S, N>(sys, h, y1),
+        }
+    }
+
+    /// [`Integrator::try_step`] with stages of `D` components.
+    #[inline(always)]
+    fn try_step_with<S: System<N>, const D: usize>(
+        &mut self,
+        sys: &S,
+        h: f64,
+        y1: &mut [f64; N],
+    ) -> f64 {
         let t = self.t;
         let y = self.y;
-        let d = S::DYNAMIC;
+        let d = D.min(N);
         let sc = &mut self.scratch;
         sc.k[0] = self.k1;
         sc.k_t0 = t;

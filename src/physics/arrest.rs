@@ -14,17 +14,18 @@ use crate::solver::{Integrator, Segment, SolverError, Stats, System, MAX_EVENTS}
 
 /// Number of continuous states.
 pub const NS: usize = 11;
-// State indices (public for the Model-Exchange mapping).
-pub const X: usize = 0; // car position [m]
-pub const V: usize = 1; // car velocity [m/s]
-pub const P: usize = 2; // rope pay-out [m]
-pub const W: usize = 3; // pay-out speed [m/s]
-pub const THETA: usize = 4; // plate temperature [K]
+// State indices (public for the Model-Exchange mapping). The right-hand side reads the first
+// four (five with friction fade), the event functions the first six; the rest are the energy
+// account's quadratures.
+pub const V: usize = 0; // car velocity [m/s]
+pub const P: usize = 1; // rope pay-out [m]
+pub const W: usize = 2; // pay-out speed [m/s]
 /// Rope stretch delta = x - p + e0 \[m\], integrated as a state of its own (delta' = v - w): it
 /// is a small difference of two large numbers, and the rope force depends on it alone.
-pub const DELTA: usize = 5;
-/// The states the right-hand side reads (X..=DELTA); the rest are the energy account's
-/// quadratures, which the integrator's stages need not compute.
+pub const DELTA: usize = 3;
+pub const THETA: usize = 4; // plate temperature [K]
+pub const X: usize = 5; // car position [m]
+/// The states the right-hand side and the event functions read (V..=X).
 pub const DYNAMIC: usize = 6;
 pub const E_ABS: usize = 6; // absorber work, all absorbers [J]
 pub const W_TRACK: usize = 7; // track-resistance work [J]
@@ -1962,6 +1963,15 @@ impl Frozen<'_> {
 
 impl System<NS> for Frozen<'_> {
     const DYNAMIC: usize = DYNAMIC;
+
+    /// V, P, W, DELTA, and THETA where the friction fades with it.
+    fn stage_components(&self) -> usize {
+        if self.p.friction_fade == 0.0 {
+            THETA
+        } else {
+            X
+        }
+    }
 
     fn rhs(&self, t: f64, y: &[f64; NS], dy: &mut [f64; NS]) {
         self.derivatives::<true>(t, y, dy)
