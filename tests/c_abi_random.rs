@@ -302,7 +302,20 @@ fn apply(f: &mut Fmu, op: &Op, k: &mut Known, saved: &mut Vec<Saved>) -> Result<
         }
         Op::GetReal { vr } => {
             let ok = var(vr).is_some_and(|v| v.ty == VarType::Real);
-            (f.get_reals(&[vr]).0, Some(if ok { OK } else { ERROR }))
+            let s = f.get_reals(&[vr]).0;
+            if ok && s == ERROR && k.state == St::InitializationMode {
+                // the calculated values need the parameters set so far to make a model, and
+                // the model may refuse a combination the table's ranges allow (a breaking
+                // force below the preload): a clear error, and the instance stays as it was
+                let (_, msg) = f.last_message();
+                prop_assert!(
+                    msg.contains("cannot be computed") && msg.contains("is not allowed"),
+                    "{op:?}: {msg}"
+                );
+                f.new_messages();
+                return Ok(());
+            }
+            (s, Some(if ok { OK } else { ERROR }))
         }
         Op::SetInputDerivative { vr, order, x } => {
             // the model takes the first derivative of its input, externalForce, only
@@ -910,4 +923,37 @@ proptest! {
         prop_assert_eq!(f.reset(), OK);
         prop_assert_eq!(clean_me_run(&f), reference);
     }
+}
+
+/// A case the random search found: in initialization mode a breaking force below the preload
+/// (each value within its own range) makes the calculated values impossible; fmi2GetReal says
+/// so, and the instance goes on once the parameter is mended.
+#[test]
+fn an_inconsistent_parameter_in_initialization_mode_is_reported_and_mended() {
+    let mut f = Fmu::new("random-regression", false);
+    let mut known = Known {
+        state: St::Instantiated,
+        time: 0.0,
+        stop: None,
+    };
+    let mut saved = Vec::new();
+    let ops = [
+        Op::Enter,
+        Op::SetReal {
+            vr: vr::ROPE_BREAKING_FORCE,
+            x: 3.5588929598057826,
+        },
+        Op::GetReal {
+            vr: vr::ABSORBER_BRAKING_FORCE,
+        },
+    ];
+    for op in &ops {
+        apply(&mut f, op, &mut known, &mut saved).unwrap();
+    }
+    assert_eq!(f.get_reals(&[vr::ABSORBER_BRAKING_FORCE]).0, ERROR);
+    let (status, msg) = f.last_message();
+    assert!(msg.contains("rope.breakingForce"), "{status:?}: {msg}");
+    assert_eq!(f.set_reals(&[vr::ROPE_BREAKING_FORCE], &[200e3]), OK);
+    assert_eq!(f.get_reals(&[vr::ABSORBER_BRAKING_FORCE]).0, OK);
+    assert_eq!(f.exit(), OK);
 }

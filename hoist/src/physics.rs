@@ -489,7 +489,11 @@ impl Hoist {
         Ok(())
     }
 
-    fn integrate(&mut self, t_end: f64, event: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Result<(), HoistError> {
+    fn integrate(
+        &mut self,
+        t_end: f64,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<(), HoistError> {
         let p = self.params;
         let eps = |t: f64| TIME_EPS * (1.0 + t.abs());
         while self.time < t_end - eps(t_end) {

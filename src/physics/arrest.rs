@@ -9,8 +9,8 @@
 
 use super::codec::{Reader, Writer};
 use super::params::{ParamError, Params};
-use std::cell::Cell;
 use crate::solver::{Integrator, Segment, SolverError, Stats, System, MAX_EVENTS};
+use std::cell::Cell;
 
 /// Number of continuous states.
 pub const NS: usize = 11;
@@ -231,7 +231,7 @@ struct Derived {
     roller_mass: f64, // J / r^2
     brake_force: f64, // F_k at ambient
     inv_heat_capacity: f64,
-    offset: f64,      // e0
+    offset: f64, // e0
 }
 
 /// Quantities of the rope at one state.
@@ -751,7 +751,11 @@ impl Arrest {
     /// Advance to time `t` (>= the current time). `event` receives one message per mode switch.
     /// The result does not depend on how a run is cut into calls: the integrator takes its own
     /// steps and the outputs at `t` come from the dense output.
-    pub fn advance_to(&mut self, t: f64, event: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Result<(), SimError> {
+    pub fn advance_to(
+        &mut self,
+        t: f64,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<(), SimError> {
         if !(t.is_finite() && t >= self.t) {
             return Err(SimError::BadTime { t, now: self.t });
         }
@@ -768,7 +772,11 @@ impl Arrest {
         r
     }
 
-    fn advance_inner(&mut self, t: f64, event: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Result<(), SimError> {
+    fn advance_inner(
+        &mut self,
+        t: f64,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<(), SimError> {
         loop {
             if self.pending {
                 let seg = &self.seg;
@@ -1008,7 +1016,13 @@ impl Arrest {
     }
 
     /// Apply one mode switch at time `t` to the state `y` (in place).
-    fn apply(&mut self, ev: Event, t: f64, y: &mut [f64; NS], log: &mut dyn FnMut(std::fmt::Arguments<'_>)) {
+    fn apply(
+        &mut self,
+        ev: Event,
+        t: f64,
+        y: &mut [f64; NS],
+        log: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) {
         let p = self.params;
         match ev {
             Event::Impact => {
@@ -1064,7 +1078,9 @@ impl Arrest {
             Event::CarRelease => {
                 let (force, _) = self.frozen().car_holding(t, y);
                 self.mode.car = Car::Moving(Dir::of(force));
-                log(format_args!("t = {t:.9} s: car breaks loose ({force:.3} N)"));
+                log(format_args!(
+                    "t = {t:.9} s: car breaks loose ({force:.3} N)"
+                ));
             }
             Event::RollerStop => {
                 y[W] = 0.0;
@@ -1250,7 +1266,10 @@ impl Arrest {
     /// Event iteration at the current time: apply every mode switch whose event function is
     /// negative (impact jump, stops, break-away, ...). Returns whether the continuous states
     /// changed (their new values are in `me_states`).
-    pub fn me_event_update(&mut self, event: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Result<bool, SimError> {
+    pub fn me_event_update(
+        &mut self,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<bool, SimError> {
         // the extremes at the event instant (a rope-force peak is one)
         self.me_completed_step();
         let before = self.state_now();
@@ -1304,7 +1323,10 @@ impl Arrest {
         match self.pending_segment() {
             None => w.u8(0),
             Some(s) => {
-                debug_assert!(s.has_dense, "a resting pending segment has its dense output");
+                debug_assert!(
+                    s.has_dense,
+                    "a resting pending segment has its dense output"
+                );
                 w.u8(1);
                 w.f64(s.t0);
                 w.f64(s.t1);
@@ -1617,7 +1639,11 @@ fn segment_peaks(
 ) -> [Peak; 2] {
     let q0 = sys.peak_quantities(seg.t0, &seg.y0, &seg.f0);
     let q1 = sys.peak_quantities(seg.t1, &seg.y1, &seg.f1);
-    let tracked = if sys.mode.phase == Phase::Braking { 2 } else { 1 };
+    let tracked = if sys.mode.phase == Phase::Braking {
+        2
+    } else {
+        1
+    };
     let mut peaks = [Peak::NONE; 2];
     for j in 0..tracked {
         let ((a, da), (b, db)) = (q0[j], q1[j]);
@@ -1656,7 +1682,10 @@ fn hermite_max(a: f64, m0: f64, b: f64, m1: f64) -> f64 {
     let cb = -6.0 * a - 4.0 * m0 + 6.0 * b - 2.0 * m1;
     let disc = (cb * cb - 4.0 * ca * m0).max(0.0);
     let q = -0.5 * (cb + disc.sqrt().copysign(cb));
-    let roots = [if ca != 0.0 { q / ca } else { f64::NAN }, if q != 0.0 { m0 / q } else { f64::NAN }];
+    let roots = [
+        if ca != 0.0 { q / ca } else { f64::NAN },
+        if q != 0.0 { m0 / q } else { f64::NAN },
+    ];
     let mut best = a.max(b);
     for s in roots {
         if (0.0..=1.0).contains(&s) {
@@ -1861,8 +1890,8 @@ impl Frozen<'_> {
         }
         // f[X], f[P] are the car's and the rollers' velocities in the mode (0 when held)
         let length = p.rope_free_length + y[P];
-        let elastic_rate =
-            rope.stiffness * f[DELTA] - rope.stretch * p.rope_axial_stiffness * f[P] / (length * length);
+        let elastic_rate = rope.stiffness * f[DELTA]
+            - rope.stretch * p.rope_axial_stiffness * f[P] / (length * length);
         let tension_rate = match self.mode.rope {
             Rope::Taut => elastic_rate + p.rope_damping * (f[V] - f[W]),
             Rope::ClampHigh => 2.0 * elastic_rate,
@@ -2072,7 +2101,8 @@ impl Frozen<'_> {
             }
             Event::RollerStop => y[W],
             Event::BreakAway => {
-                let (a, _) = self.braking_accelerations(self.input.at(t), r, self.kinetic_friction(y));
+                let (a, _) =
+                    self.braking_accelerations(self.input.at(t), r, self.kinetic_friction(y));
                 self.breakaway_force(y) - (r.tension - r.span_mass / 6.0 * a)
             }
             Event::RopeBreak => self.p.rope_breaking_force - r.tension,
@@ -2081,15 +2111,11 @@ impl Frozen<'_> {
             Event::RopeSlack => r.stretch,
             Event::ClampHighEnter => r.elastic - r.relative,
             Event::ClampLowEnter => r.elastic + r.relative,
-            Event::ClampExit => {
-                match self.mode.rope {
-                    Rope::ClampHigh => r.relative - r.elastic,
-                    _ => -r.elastic - r.relative,
-                }
-            }
-            Event::FadeOut => {
-                1.0 - self.p.friction_fade * (y[THETA] - self.p.ambient_temperature)
-            }
+            Event::ClampExit => match self.mode.rope {
+                Rope::ClampHigh => r.relative - r.elastic,
+                _ => -r.elastic - r.relative,
+            },
+            Event::FadeOut => 1.0 - self.p.friction_fade * (y[THETA] - self.p.ambient_temperature),
         }
     }
 }
