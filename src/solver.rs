@@ -539,6 +539,10 @@ impl<const N: usize> Integrator<N> {
             d2 += ((f1[i] - self.k1[i]) * inv_scale[i]).powi(2);
         }
         let d2 = (d2 / N as f64).sqrt() / h0;
+        if d1 == 0.0 && d2 == 0.0 {
+            // at rest (f = 0 here and a step ahead): the state is constant, any step is exact
+            return self.h_max;
+        }
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {

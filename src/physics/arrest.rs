@@ -606,7 +606,9 @@ impl Arrest {
             input: NO_INPUT,
             span: Cell::new(Span::NONE),
         };
-        let integ = Integrator::new(&frozen, 0.0, y, rtol, atol, 1.0);
+        // Longest step 10 s: wherever anything moves the error control sets the step; the
+        // cap matters only at rest, where the state is constant.
+        let integ = Integrator::new(&frozen, 0.0, y, rtol, atol, 10.0);
         let mut run = Arrest {
             params,
             d,
