@@ -302,20 +302,7 @@ fn apply(f: &mut Fmu, op: &Op, k: &mut Known, saved: &mut Vec<Saved>) -> Result<
         }
         Op::GetReal { vr } => {
             let ok = var(vr).is_some_and(|v| v.ty == VarType::Real);
-            let s = f.get_reals(&[vr]).0;
-            if ok && s == ERROR && k.state == St::InitializationMode {
-                // the calculated values need the parameters set so far to make a model, and
-                // the model may refuse a combination the table's ranges allow (a breaking
-                // force below the preload): a clear error, and the instance stays as it was
-                let (_, msg) = f.last_message();
-                prop_assert!(
-                    msg.contains("cannot be computed") && msg.contains("is not allowed"),
-                    "{op:?}: {msg}"
-                );
-                f.new_messages();
-                return Ok(());
-            }
-            (s, Some(if ok { OK } else { ERROR }))
+            (f.get_reals(&[vr]).0, Some(if ok { OK } else { ERROR }))
         }
         Op::SetInputDerivative { vr, order, x } => {
             // the model takes the first derivative of its input, externalForce, only
@@ -408,6 +395,24 @@ fn apply(f: &mut Fmu, op: &Op, k: &mut Known, saved: &mut Vec<Saved>) -> Result<
         [OK, DISCARD, ERROR].contains(&status),
         "{op:?}: status {status}"
     );
+    if is_allowed
+        && expect == Some(OK)
+        && status == ERROR
+        && matches!(k.state, St::Instantiated | St::InitializationMode)
+    {
+        // Before the model is initialized the parameters set so far may form a combination
+        // the model refuses although each lies in its range (a breaking force below the
+        // preload); what needs the model (calculated values, input derivatives, ...) is then
+        // refused with the reason, and the instance stays where it was.
+        let (_, msg) = f.last_message();
+        prop_assert!(
+            msg.contains("parameter") && msg.contains("is not allowed"),
+            "{op:?} in {:?}: {msg}",
+            k.state
+        );
+        f.new_messages();
+        return Ok(());
+    }
     if !is_allowed {
         prop_assert_eq!(status, ERROR, "{:?} in {:?} must be refused", op, k.state);
     } else if let Some(e) = expect {
@@ -925,9 +930,10 @@ proptest! {
     }
 }
 
-/// A case the random search found: in initialization mode a breaking force below the preload
-/// (each value within its own range) makes the calculated values impossible; fmi2GetReal says
-/// so, and the instance goes on once the parameter is mended.
+/// Cases the random search found: before initialization a breaking force below the preload
+/// (each value within its own range) makes what needs the model impossible (an input
+/// derivative, the calculated values); the calls say so, and the instance goes on once the
+/// parameter is mended.
 #[test]
 fn an_inconsistent_parameter_in_initialization_mode_is_reported_and_mended() {
     let mut f = Fmu::new("random-regression", false);
@@ -938,6 +944,15 @@ fn an_inconsistent_parameter_in_initialization_mode_is_reported_and_mended() {
     };
     let mut saved = Vec::new();
     let ops = [
+        Op::SetReal {
+            vr: vr::ROPE_BREAKING_FORCE,
+            x: 15.61916571112219,
+        },
+        Op::SetInputDerivative {
+            vr: vr::EXTERNAL_FORCE,
+            order: 1,
+            x: 0.0,
+        },
         Op::Enter,
         Op::SetReal {
             vr: vr::ROPE_BREAKING_FORCE,
