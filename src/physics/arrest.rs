@@ -426,6 +426,9 @@ pub struct Arrest {
     /// Peaks of the rope force and of the deceleration over the pending segment (derived from
     /// it and the records, so not serialized but recomputed).
     peaks: [Peak; 2],
+    /// The peak quantities at the end of the last segment, when the next one continues from
+    /// it (same mode and input): its start values. Derived, not compared or serialized.
+    q_end: Option<(f64, [(f64, f64); 2])>,
     /// The current (communication) time.
     t: f64,
     input: Input,
@@ -617,6 +620,7 @@ impl Arrest {
             seg: Segment::EMPTY,
             pending: false,
             peaks: [Peak::NONE; 2],
+            q_end: None,
             t: 0.0,
             input: NO_INPUT,
             rec: Records {
@@ -645,6 +649,7 @@ impl Arrest {
         }
         run.settle(0.0, &mut y, &mut |_| {})?;
         run.integ.restart(&frozen!(run), 0.0, y);
+        run.q_end = None;
         run.rec.peak_rope_force = run.rope_at(&y, run.mode).tension;
         Ok(run)
     }
@@ -725,6 +730,7 @@ impl Arrest {
         };
         next.settle(t, &mut y, event)?;
         next.integ.restart(&frozen!(next), t, y);
+        next.q_end = None;
         *self = next;
         Ok(())
     }
@@ -802,6 +808,7 @@ impl Arrest {
                     self.apply(kinds[i], t1, &mut y, event);
                     self.settle(t1, &mut y, event)?;
                     self.integ.restart(&frozen!(self), t1, y);
+                    self.q_end = None;
                 }
             } else {
                 if self.integ.t >= t {
@@ -812,12 +819,18 @@ impl Arrest {
                     .next_segment(&sys, &mut self.seg)
                     .map_err(SimError::Solver)?;
                 self.pending = true;
-                self.peaks = segment_peaks(
+                let start = self
+                    .q_end
+                    .and_then(|(t1, q)| (t1 == self.seg.t0).then_some(q));
+                let (peaks, end) = segment_peaks(
                     &sys,
                     &mut self.integ,
                     &mut self.seg,
                     [self.rec.peak_rope_force, self.rec.peak_deceleration],
+                    start,
                 );
+                self.peaks = peaks;
+                self.q_end = self.seg.event.is_none().then_some((self.seg.t1, end));
             }
         }
         self.t = t;
@@ -1214,6 +1227,7 @@ impl Arrest {
         self.integ.t = t;
         self.integ.y = *y;
         self.integ.forget();
+        self.q_end = None;
         Ok(())
     }
 
@@ -1452,7 +1466,9 @@ impl Arrest {
                 &mut run.integ,
                 &mut run.seg,
                 [run.rec.peak_rope_force, run.rec.peak_deceleration],
-            );
+                None,
+            )
+            .0;
         }
         Ok(run)
     }
@@ -1632,14 +1648,16 @@ fn active_events(mode: &Mode, p: &Params) -> ([Event; MAX_EVENTS], usize) {
 /// derivative falls from > 0 to < 0, and it is located on the dense output (built for it) only
 /// when the cubic Hermite interpolant of the ends says it can come near the record (within
 /// 10 %, several times the interpolant's error at these step sizes); a lower peak cannot
-/// change the record.
+/// change the record. `start` gives the start values when the segment continues the last
+/// one; the end values are returned for the next.
 fn segment_peaks(
     sys: &Frozen,
     integ: &mut Integrator<NS>,
     seg: &mut Segment<NS>,
     records: [f64; 2],
-) -> [Peak; 2] {
-    let q0 = sys.peak_quantities(seg.t0, &seg.y0, &seg.f0);
+    start: Option<[(f64, f64); 2]>,
+) -> ([Peak; 2], [(f64, f64); 2]) {
+    let q0 = start.unwrap_or_else(|| sys.peak_quantities(seg.t0, &seg.y0, &seg.f0));
     let q1 = sys.peak_quantities(seg.t1, &seg.y1, &seg.f1);
     let tracked = if sys.mode.phase == Phase::Braking {
         2
@@ -1665,7 +1683,7 @@ fn segment_peaks(
         }
         peaks[j] = Peak { start: a, at, max };
     }
-    peaks
+    (peaks, q1)
 }
 
 /// Largest value on s in [0, 1] of the cubic Hermite interpolant with values a, b and
