@@ -2092,19 +2092,23 @@ impl Frozen<'_> {
         };
         dy[W_EXT] = force * v;
         dy[W_DAMP] = n * rope.damping * (v - w);
-        let p_stiffness = match self.mode.rope {
-            Rope::Taut | Rope::ClampHigh | Rope::ClampLow => {
-                0.5 * n * rope.stretch * rope.stretch * rope.stiffness * rope.inv_length * w
-            }
-            _ => 0.0,
-        };
-        let rho = if self.mode.rope == Rope::Broken {
+        // the neglected dl/dp terms exist while the rollers turn
+        dy[W_NEGL] = if w == 0.0 {
             0.0
         } else {
-            p.rope_linear_density
+            let p_stiffness = match self.mode.rope {
+                Rope::Taut | Rope::ClampHigh | Rope::ClampLow => {
+                    0.5 * n * rope.stretch * rope.stretch * rope.stiffness * rope.inv_length * w
+                }
+                _ => 0.0,
+            };
+            let rho = if self.mode.rope == Rope::Broken {
+                0.0
+            } else {
+                p.rope_linear_density
+            };
+            p_stiffness - n * rho * w * (v * v + v * w + w * w) / 6.0
         };
-        let p_mass = n * rho * w * (v * v + v * w + w * w) / 6.0;
-        dy[W_NEGL] = p_stiffness - p_mass;
     }
 
     /// The event function of switch `kind` (>= 0 while the mode holds).
