@@ -22,7 +22,7 @@ const DOC_NOTES: DocNotes = DocNotes {
         "Two degrees of freedom during braking: the car position x and the rope pay-out p from \
          one roller (all N absorbers are loaded alike). Before the impact (startPosition < 0) \
          the car runs alone down the incline. The model is integrated with an event-locating \
-         Runge-Kutta (Dormand-Prince 5(4)) scheme inside each communication step, so the \
+         Runge-Kutta (Dormand-Prince 8(5,3)) scheme inside each communication step, so the \
          results do not depend on how the master cuts the run into steps.",
         "The headline results are brakingDistance (the greatest displacement past the door), \
          peakRopeForce (per rope), arrestTime (impact to first stop), peakDeceleration and \

@@ -465,6 +465,34 @@ fn combine<const N: usize, const M: usize>(
     }
 }
 
+/// y1 = y + h sum b_j k_j and the two error estimates sum e5_j k_j, sum e3_j k_j, in one pass
+/// over the stages they share (k1 and k6..k12).
+#[inline(always)]
+fn weights_and_errors<const N: usize>(
+    y1: &mut [f64; N],
+    e5: &mut [f64; N],
+    e3: &mut [f64; N],
+    y: &[f64; N],
+    h: f64,
+    k: &[[f64; N]; STAGES_DENSE],
+) {
+    let mut acc = [0.0; N];
+    for m in 0..B.len() {
+        let (j, b) = B[m];
+        debug_assert!(E5[m].0 == j && E3[m].0 == j);
+        let (a5, a3) = (E5[m].1, E3[m].1);
+        for i in 0..N {
+            let kj = k[j][i];
+            acc[i] += b * kj;
+            e5[i] += a5 * kj;
+            e3[i] += a3 * kj;
+        }
+    }
+    for i in 0..N {
+        y1[i] = y[i] + h * acc[i];
+    }
+}
+
 impl<const N: usize> Integrator<N> {
     pub fn new<S: System<N>>(
         sys: &S,
@@ -746,13 +774,11 @@ impl<const N: usize> Integrator<N> {
         stage!(9, A9);
         stage!(10, A10);
         stage!(11, A11);
-        combine(y1, &y, h, &sc.k, &B, N);
+        // the weights and both error estimates use the same stages: one pass over them
+        let (mut e5, mut e3) = ([0.0; N], [0.0; N]);
+        weights_and_errors(y1, &mut e5, &mut e3, &y, h, &sc.k);
         sys.rhs(t + h, y1, &mut sc.k[12]);
         self.stats.rhs_evaluations += 12;
-        let zero = [0.0; N];
-        let (mut e5, mut e3) = ([0.0; N], [0.0; N]);
-        combine(&mut e5, &zero, 1.0, &sc.k, &E5, N);
-        combine(&mut e3, &zero, 1.0, &sc.k, &E3, N);
         let (mut n5, mut n3) = (0.0, 0.0);
         for i in 0..N {
             let inv = 1.0 / (self.atol[i] + self.rtol * y[i].abs().max(y1[i].abs()));
@@ -953,5 +979,50 @@ mod tests {
         assert!(errs[1] < errs[0] * 1e-2, "{errs:?}");
         assert!(steps[1] > steps[0]);
         assert!(errs[1] < 1e-7);
+    }
+}
+
+#[cfg(test)]
+mod method_tests {
+    use super::*;
+
+    #[test]
+    fn the_step_factor_root_is_accurate_and_monotone() {
+        let mut last = f64::INFINITY;
+        for k in -400..=400 {
+            let x = 10f64.powf(k as f64 / 20.0);
+            let got = inv_eighth_root(x);
+            let exact = x.powf(-0.125);
+            assert!(
+                ((got - exact) / exact).abs() < 1e-4,
+                "{x}: {got} vs {exact}"
+            );
+            assert!(got <= last, "not monotone at {x}");
+            last = got;
+        }
+        assert_eq!(inv_eighth_root(0.0), f64::INFINITY);
+        assert!(inv_eighth_root(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn the_weights_and_both_error_estimates_share_their_stages() {
+        assert_eq!(B.len(), E5.len());
+        assert_eq!(B.len(), E3.len());
+        for m in 0..B.len() {
+            assert_eq!(B[m].0, E5[m].0);
+            assert_eq!(B[m].0, E3[m].0);
+        }
+        // order conditions of the tableau as stored: the weights sum to 1, the nodes are the
+        // row sums, the error weights sum to 0
+        let sum = |row: &[(usize, f64)]| row.iter().map(|&(_, a)| a).sum::<f64>();
+        assert!((sum(&B) - 1.0).abs() < 1e-14);
+        assert!(sum(&E5).abs() < 1e-14 && sum(&E3).abs() < 1e-12);
+        let rows: [&[(usize, f64)]; 14] = [
+            &A1, &A2, &A3, &A4, &A5, &A6, &A7, &A8, &A9, &A10, &A11, &A13, &A14, &A15,
+        ];
+        let nodes = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14, 15];
+        for (row, &s) in rows.iter().zip(&nodes) {
+            assert!((sum(row) - C[s]).abs() < 1e-13, "stage {s}");
+        }
     }
 }

@@ -33,7 +33,8 @@ use super::state::{Interface, State};
 use model_description::{Causality, VarType, Variability};
 
 pub(crate) const MAGIC: [u8; 8] = *b"FMI2RSST";
-pub(crate) const FORMAT_VERSION: u32 = 3;
+/// 4: the TramcarBrake integrator state holds a DOP853 segment (7 dense-output rows, end derivatives).
+pub(crate) const FORMAT_VERSION: u32 = 4;
 /// Magic, version, length, checksum.
 pub(crate) const HEADER_LEN: usize = 28;
 const CHECKSUM_AT: usize = 20;

@@ -1807,6 +1807,10 @@ impl Frozen<'_> {
         if self.mode.faded {
             return 0.0;
         }
+        if self.p.friction_fade == 0.0 {
+            // no fade: the plate temperature is not read (the stages do not compute it)
+            return self.d.brake_force;
+        }
         let fade = 1.0 - self.p.friction_fade * (y[THETA] - self.p.ambient_temperature);
         self.d.brake_force * fade
     }
@@ -1923,11 +1927,10 @@ impl Frozen<'_> {
         let jerk = match (self.mode.car, self.mode.roller) {
             (Car::Stuck, _) => 0.0,
             (Car::Moving(_), Roller::Stuck) => {
-                (slope - n * tension_rate) / (self.car_mass() + n * rope.span_mass / 3.0)
+                // rope.inv_mass = 1 / m_c in this mode
+                (slope - n * tension_rate) * rope.inv_mass
             }
             (Car::Moving(_), Roller::Slipping) => {
-                let mass = self.car_mass();
-                let mc = mass + n * rope.span_mass / 3.0;
                 let mcr = n * rope.span_mass / 6.0;
                 let mr = n * (d.roller_mass + rope.span_mass / 3.0);
                 // dF_k/dt = dF_k/dtheta theta'
@@ -1945,7 +1948,8 @@ impl Frozen<'_> {
                 let dm = n * rho * f[P];
                 let r1 = slope - n * tension_rate - (dm / 3.0 * f[V] + dm / 6.0 * f[W]);
                 let r2 = n * (tension_rate - friction_rate) - (dm / 6.0 * f[V] + dm / 3.0 * f[W]);
-                (mr * r1 - mcr * r2) / (mc * mr - mcr * mcr)
+                // rope.inv_mass = 1 / det M in this mode
+                (mr * r1 - mcr * r2) * rope.inv_mass
             }
         };
         [(rope.tension, tension_rate), (-f[V], -jerk)]
@@ -2140,6 +2144,121 @@ impl Frozen<'_> {
                 _ => -r.elastic - r.relative,
             },
             Event::FadeOut => 1.0 - self.p.friction_fade * (y[THETA] - self.p.ambient_temperature),
+        }
+    }
+}
+
+#[cfg(test)]
+mod internal_tests {
+    use super::*;
+
+    /// The integrator's stages compute only the components the right-hand side reads
+    /// (`stage_components`), and the event functions see only `DYNAMIC`: poisoning the others
+    /// must change nothing there, in every mode a run passes through.
+    #[test]
+    fn the_right_hand_side_and_events_read_only_what_the_stages_compute() {
+        for fade in [0.0, 2e-4] {
+            let p = Params {
+                friction_fade: fade,
+                ..Params::default()
+            };
+            let mut run = Arrest::new(p, Arrest::DEFAULT_TOLERANCE).unwrap();
+            let mut modes = vec![];
+            for k in 1..=300 {
+                run.advance_to(k as f64 * 0.01, &mut |_| {}).unwrap();
+                let sys = run.frozen();
+                let y = run.state_now();
+                let reads = sys.stage_components();
+                assert_eq!(reads, if fade == 0.0 { THETA } else { X });
+                let mut poisoned = y;
+                for v in &mut poisoned[reads..] {
+                    *v = f64::NAN;
+                }
+                let (mut f, mut g) = ([0.0; NS], [0.0; NS]);
+                sys.rhs(run.t, &y, &mut f);
+                sys.rhs_dynamic(run.t, &poisoned, &mut g);
+                assert_eq!(f[..reads], g[..reads], "{:?}", run.mode);
+                let mut poisoned = y;
+                for v in &mut poisoned[DYNAMIC..] {
+                    *v = f64::NAN;
+                }
+                sys.rhs(run.t, &poisoned, &mut g);
+                assert_eq!(f[..DYNAMIC], g[..DYNAMIC], "{:?}", run.mode);
+                let (mut e, mut h) = ([0.0; MAX_EVENTS], [0.0; MAX_EVENTS]);
+                let n = sys.events(run.t, &y, &mut e);
+                assert_eq!(sys.events(run.t, &poisoned, &mut h), n);
+                assert_eq!(e[..n], h[..n], "{:?}", run.mode);
+                for i in 0..n {
+                    assert_eq!(sys.event(i, run.t, &poisoned), e[i]);
+                }
+                if !modes.contains(&run.mode) {
+                    modes.push(run.mode);
+                }
+            }
+            assert!(modes.len() >= 4, "{modes:?}");
+        }
+    }
+
+    /// The rates of the peak quantities are their time derivatives along the solution
+    /// (central differences of the run; their error is of the order h^2 / 6 times the third
+    /// derivative).
+    #[test]
+    fn peak_rates_are_the_time_derivatives() {
+        let q = |run: &Arrest| {
+            let y = run.state_now();
+            let mut f = [0.0; NS];
+            run.frozen().rhs(run.t, &y, &mut f);
+            run.frozen().peak_quantities(run.t, &y, &f)
+        };
+        let h = 1e-6;
+        for t in [0.3, 1.2] {
+            let mut before = Arrest::new(Params::default(), 1e-12).unwrap();
+            before.advance_to(t - h, &mut |_| {}).unwrap();
+            let mut now = before.clone();
+            now.advance_to(t, &mut |_| {}).unwrap();
+            let mut after = now.clone();
+            after.advance_to(t + h, &mut |_| {}).unwrap();
+            assert!(
+                before.mode == now.mode && after.mode == now.mode,
+                "no event within"
+            );
+            let (q0, q1, q2) = (q(&before), q(&now), q(&after));
+            for j in 0..2 {
+                let fd = (q2[j].0 - q0[j].0) / (2.0 * h);
+                let scale = q1[j].1.abs().max(1.0);
+                assert!(
+                    (fd - q1[j].1).abs() < 1e-5 * scale,
+                    "{t} s, quantity {j}: {fd} vs {} ({:?})",
+                    q1[j].1,
+                    now.mode
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn hermite_max_matches_a_brute_force_search() {
+        for (a, m0, b, m1) in [
+            (0.0, 1.0, 0.0, -1.0),
+            (1.0, 0.3, 2.0, -5.0),
+            (-3.0, 10.0, 1.0, -0.01),
+            (5.0, 1e-9, 5.0, -1e-9),
+        ] {
+            let p = |s: f64| {
+                let (s2, s3) = (s * s, s * s * s);
+                (2.0 * s3 - 3.0 * s2 + 1.0) * a
+                    + (s3 - 2.0 * s2 + s) * m0
+                    + (-2.0 * s3 + 3.0 * s2) * b
+                    + (s3 - s2) * m1
+            };
+            let brute = (0..=100_000)
+                .map(|k| p(k as f64 / 1e5))
+                .fold(f64::NEG_INFINITY, f64::max);
+            let got = hermite_max(a, m0, b, m1);
+            assert!(
+                got >= brute - 1e-12 && got - brute < 1e-9,
+                "{got} vs {brute}"
+            );
         }
     }
 }

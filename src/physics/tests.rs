@@ -667,3 +667,61 @@ fn model_exchange_indicators_are_positive_after_every_event_update() {
     assert!(z[..EVENT_INDICATORS - 1].iter().all(|&z| z >= 0.0), "{z:?}");
     assert!(a.me_set(0.6, &[f64::NAN; NS]).is_err());
 }
+
+/// The peaks come from the rates at the segment ends and a located interior maximum: they must
+/// agree with the largest value met when the run is read at fine intervals. The sampled
+/// maximum lies below the true one by at most about |second difference| / 8 at the sample
+/// maximum (a parabola through its neighbours), which bounds the difference from above.
+#[test]
+fn peaks_agree_with_a_finely_sampled_maximum() {
+    /// Largest sample and the curvature bound there (from the neighbouring samples).
+    #[derive(Default)]
+    struct Sampled {
+        prev: [f64; 2],
+        max: f64,
+        bound: f64,
+    }
+    impl Sampled {
+        fn push(&mut self, v: f64) {
+            let [a, b] = self.prev;
+            if b >= self.max && b >= a && b >= v {
+                self.max = b;
+                self.bound = (a - 2.0 * b + v).abs() / 8.0;
+            }
+            self.prev = [b, v];
+        }
+    }
+    for (mass, velocity) in [(3000.0, 5.0), (1000.0, 3.0), (5000.0, 7.0), (1000.0, 7.0)] {
+        let p = cell(mass, velocity);
+        let mut a = Arrest::new(p, Arrest::DEFAULT_TOLERANCE).unwrap();
+        let dt = 2e-5;
+        let (mut force, mut decel) = (Sampled::default(), Sampled::default());
+        let mut t = 0.0;
+        while t < 1.5 * p.estimated_braking_distance() / velocity + 0.5 {
+            t += dt;
+            a.advance_to(t, &mut |_| {}).unwrap();
+            let o = a.outputs();
+            force.push(o.rope_force);
+            decel.push(-o.acceleration);
+            // the running peaks never fall below what has been met
+            assert!(o.peak_rope_force >= o.rope_force, "{t}: {o:?}");
+            assert!(o.peak_deceleration >= -o.acceleration, "{t}: {o:?}");
+        }
+        let o = a.outputs();
+        for (name, peak, s) in [
+            ("rope force", o.peak_rope_force, &force),
+            ("deceleration", o.peak_deceleration, &decel),
+        ] {
+            assert!(
+                peak >= s.max * (1.0 - 1e-12) && peak <= s.max + 2.0 * s.bound + 1e-9 * s.max,
+                "{mass} kg {velocity} m/s, {name}: {peak} vs sampled {} (+ {})",
+                s.max,
+                s.bound
+            );
+        }
+        // and one call gives the same peaks as the fine cut
+        let one = run(p, t).outputs();
+        assert_eq!(one.peak_rope_force, o.peak_rope_force);
+        assert_eq!(one.peak_deceleration, o.peak_deceleration);
+    }
+}
