@@ -878,8 +878,8 @@ fn truncated_corrupted_and_foreign_buffers_are_refused() {
         &["belongs to another FMU", FallingMass::GUID],
     );
     // another format version (1: before input derivatives were part of the state, 2: before
-    // Model Exchange)
-    for version in [1u8, 2, 4] {
+    // Model Exchange, 3: before the DOP853 integrator state, 5: a later one)
+    for version in [1u8, 2, 3, 5] {
         let mut other = buf.clone();
         other[8] = version;
         let sum = serialize::checksum(&other);
@@ -888,7 +888,8 @@ fn truncated_corrupted_and_foreign_buffers_are_refused() {
             a.deserialize_fmu_state(Some(&other), Some(&mut h)),
             &log,
             &[&format!(
-                "format version {version}, this FMU reads version 3"
+                "format version {version}, this FMU reads version {}",
+                serialize::FORMAT_VERSION
             )],
         );
     }

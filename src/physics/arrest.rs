@@ -2188,8 +2188,8 @@ mod internal_tests {
                 let n = sys.events(run.t, &y, &mut e);
                 assert_eq!(sys.events(run.t, &poisoned, &mut h), n);
                 assert_eq!(e[..n], h[..n], "{:?}", run.mode);
-                for i in 0..n {
-                    assert_eq!(sys.event(i, run.t, &poisoned), e[i]);
+                for (i, &ei) in e[..n].iter().enumerate() {
+                    assert_eq!(sys.event(i, run.t, &poisoned), ei);
                 }
                 if !modes.contains(&run.mode) {
                     modes.push(run.mode);
