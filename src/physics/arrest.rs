@@ -249,7 +249,10 @@ struct RopeState {
     stiffness: f64,
     /// 1 / l.
     inv_length: f64,
-    /// See [`Span::inv_mass`].
+    /// See [`Span`].
+    mc: f64,
+    mr: f64,
+    mcr: f64,
     inv_mass: f64,
     /// Span mass m_r = rho l (0 when broken).
     span_mass: f64,
@@ -471,6 +474,10 @@ struct Span {
     inv_length: f64,
     stiffness: f64,
     span_mass: f64,
+    /// The mass matrix M = [[m_c, m_cr], [m_cr, m_r]] of car and rollers with the span mass.
+    mc: f64,
+    mr: f64,
+    mcr: f64,
     /// 1 / det M (car and rollers moving), 1 / m_c (car alone), 1 / m_r (rollers alone).
     inv_mass: f64,
 }
@@ -482,6 +489,9 @@ impl Span {
         inv_length: f64::NAN,
         stiffness: f64::NAN,
         span_mass: f64::NAN,
+        mc: f64::NAN,
+        mr: f64::NAN,
+        mcr: f64::NAN,
         inv_mass: f64::NAN,
     };
 
@@ -494,14 +504,12 @@ impl Span {
             p.rope_linear_density * length
         };
         let n = d.n;
-        let mc = d.m_total + n * span_mass / 3.0;
-        let mr = n * (d.roller_mass + span_mass / 3.0);
+        let mc = d.m_total + n * span_mass * THIRD;
+        let mr = n * (d.roller_mass + span_mass * THIRD);
+        let mcr = n * span_mass * SIXTH;
         let inv_length = 1.0 / length;
         let inv_mass = match (mode.car, mode.roller) {
-            (Car::Moving(_), Roller::Slipping) => {
-                let mcr = n * span_mass / 6.0;
-                1.0 / (mc * mr - mcr * mcr)
-            }
+            (Car::Moving(_), Roller::Slipping) => 1.0 / (mc * mr - mcr * mcr),
             (Car::Moving(_), Roller::Stuck) => 1.0 / mc,
             (Car::Stuck, Roller::Slipping) => 1.0 / mr,
             (Car::Stuck, Roller::Stuck) => 0.0,
@@ -511,12 +519,19 @@ impl Span {
             inv_length,
             stiffness: p.rope_axial_stiffness * inv_length,
             span_mass,
+            mc,
+            mr,
+            mcr,
             inv_mass,
         }
     }
 }
 
 const MAX_BURST: u32 = 200;
+
+/// The span-mass fractions of the consistent mass matrix (a product is cheaper than a division).
+const THIRD: f64 = 1.0 / 3.0;
+const SIXTH: f64 = 1.0 / 6.0;
 
 const NO_INPUT: Input = Input {
     value: 0.0,
@@ -1796,6 +1811,9 @@ impl Frozen<'_> {
             stiffness,
             inv_length: span.inv_length,
             span_mass: span.span_mass,
+            mc: span.mc,
+            mr: span.mr,
+            mcr: span.mcr,
             inv_mass: span.inv_mass,
             relative,
         }
@@ -1857,9 +1875,7 @@ impl Frozen<'_> {
         let drive = d.m_total * d.g_sin + force;
         match (self.mode.car, self.mode.roller) {
             (Car::Moving(dir), Roller::Slipping) => {
-                let mc = d.m_total + n * rope.span_mass / 3.0;
-                let mr = n * (d.roller_mass + rope.span_mass / 3.0);
-                let mcr = n * rope.span_mass / 6.0;
+                let (mc, mr, mcr) = (rope.mc, rope.mr, rope.mcr);
                 let f1 = drive + self.track_force(dir) - n * rope.tension;
                 let f2 = n * (rope.tension - friction);
                 (
@@ -1931,8 +1947,7 @@ impl Frozen<'_> {
                 (slope - n * tension_rate) * rope.inv_mass
             }
             (Car::Moving(_), Roller::Slipping) => {
-                let mcr = n * rope.span_mass / 6.0;
-                let mr = n * (d.roller_mass + rope.span_mass / 3.0);
+                let (mr, mcr) = (rope.mr, rope.mcr);
                 // dF_k/dt = dF_k/dtheta theta'
                 let friction_rate = if self.mode.faded {
                     0.0
@@ -1946,8 +1961,9 @@ impl Frozen<'_> {
                 };
                 // dM/dt = dM/dp w: d(mc) = n rho w / 3, d(mcr) = n rho w / 6, d(mr) = n rho w / 3
                 let dm = n * rho * f[P];
-                let r1 = slope - n * tension_rate - (dm / 3.0 * f[V] + dm / 6.0 * f[W]);
-                let r2 = n * (tension_rate - friction_rate) - (dm / 6.0 * f[V] + dm / 3.0 * f[W]);
+                let r1 = slope - n * tension_rate - (dm * THIRD * f[V] + dm * SIXTH * f[W]);
+                let r2 =
+                    n * (tension_rate - friction_rate) - (dm * SIXTH * f[V] + dm * THIRD * f[W]);
                 // rope.inv_mass = 1 / det M in this mode
                 (mr * r1 - mcr * r2) * rope.inv_mass
             }
@@ -1959,7 +1975,7 @@ impl Frozen<'_> {
     fn holding_force(&self, t: f64, y: &[f64; NS]) -> f64 {
         let rope = self.rope(y);
         let (a, _) = self.accelerations(t, y);
-        rope.tension - rope.span_mass / 6.0 * a
+        rope.tension - rope.span_mass * SIXTH * a
     }
 
     /// For a car at rest: the force the track must hold (downhill positive, without track
@@ -1980,7 +1996,7 @@ impl Frozen<'_> {
             };
             let rope = self.rope(y);
             let (_, w_acc) = held.accelerations(t, y);
-            force -= d.n * rope.tension + d.n * rope.span_mass / 6.0 * w_acc;
+            force -= d.n * rope.tension + d.n * rope.span_mass * SIXTH * w_acc;
         }
         (force, limit)
     }
@@ -1994,7 +2010,7 @@ impl Frozen<'_> {
                 let mr = self.rope(y).span_mass;
                 0.5 * self.d.m_total * v * v
                     + n * 0.5 * self.d.roller_mass * w * w
-                    + n * mr / 6.0 * (v * v + v * w + w * w)
+                    + n * mr * SIXTH * (v * v + v * w + w * w)
             }
         }
     }
@@ -2111,7 +2127,7 @@ impl Frozen<'_> {
             } else {
                 p.rope_linear_density
             };
-            p_stiffness - n * rho * w * (v * v + v * w + w * w) / 6.0
+            p_stiffness - n * rho * w * (v * v + v * w + w * w) * SIXTH
         };
     }
 
@@ -2131,7 +2147,7 @@ impl Frozen<'_> {
             Event::BreakAway => {
                 let (a, _) =
                     self.braking_accelerations(self.input.at(t), r, self.kinetic_friction(y));
-                self.breakaway_force(y) - (r.tension - r.span_mass / 6.0 * a)
+                self.breakaway_force(y) - (r.tension - r.span_mass * SIXTH * a)
             }
             Event::RopeBreak => self.p.rope_breaking_force - r.tension,
             Event::RopeReserve => self.p.rope_reserve - y[P],
