@@ -231,6 +231,8 @@ struct Derived {
     roller_mass: f64, // J / r^2
     brake_force: f64, // F_k at ambient
     inv_heat_capacity: f64,
+    /// n rho / 3: the span mass's share of m_c and m_r per metre of rope.
+    span_third: f64,
     offset: f64, // e0
 }
 
@@ -498,15 +500,17 @@ impl Span {
     #[inline(always)]
     fn of(p: &Params, d: &Derived, mode: &Mode, payout: f64) -> Span {
         let length = p.rope_free_length + payout;
-        let span_mass = if mode.rope == Rope::Broken {
-            0.0
+        // this is on the path from a stage's states to its derivatives: few dependent steps
+        // from the length to the mass matrix
+        let (rho, third) = if mode.rope == Rope::Broken {
+            (0.0, 0.0)
         } else {
-            p.rope_linear_density * length
+            (p.rope_linear_density, d.span_third)
         };
-        let n = d.n;
-        let mc = d.m_total + n * span_mass * THIRD;
-        let mr = n * (d.roller_mass + span_mass * THIRD);
-        let mcr = n * span_mass * SIXTH;
+        let span_mass = rho * length;
+        let mc = d.m_total + third * length;
+        let mr = d.n * d.roller_mass + third * length;
+        let mcr = (0.5 * third) * length;
         let inv_length = 1.0 / length;
         let inv_mass = match (mode.car, mode.roller) {
             (Car::Moving(_), Roller::Slipping) => 1.0 / (mc * mr - mcr * mcr),
@@ -590,6 +594,7 @@ impl Arrest {
             roller_mass: params.roller_inertia / (params.roller_radius * params.roller_radius),
             brake_force: params.braking_force(),
             inv_heat_capacity: 1.0 / params.heat_capacity,
+            span_third: params.n() * params.rope_linear_density * THIRD,
             offset: params.rope_offset(),
         };
         let mut y = [0.0; NS];
@@ -1793,7 +1798,8 @@ impl Frozen<'_> {
         let span = self.span(y[P]);
         let stiffness = span.stiffness;
         let stretch = y[DELTA];
-        let elastic = stiffness * stretch;
+        // (EA delta) / l: the product is formed while the division runs
+        let elastic = (p.rope_axial_stiffness * stretch) * span.inv_length;
         let relative = p.rope_damping * (y[V] - y[W]);
         let (tension, damping) = match (self.mode.phase, self.mode.rope) {
             // Before the impact the ropes hold the door at their pretension.
@@ -1875,13 +1881,15 @@ impl Frozen<'_> {
         let drive = d.m_total * d.g_sin + force;
         match (self.mode.car, self.mode.roller) {
             (Car::Moving(dir), Roller::Slipping) => {
+                // M (v', w') = (F - n T, n (T - F_k)), F = drive + track; the rope force comes
+                // last (through the division by the rope length), so each numerator is
+                // written as c0 + c1 T with c0, c1 formed meanwhile
                 let (mc, mr, mcr) = (rope.mc, rope.mr, rope.mcr);
-                let f1 = drive + self.track_force(dir) - n * rope.tension;
-                let f2 = n * (rope.tension - friction);
-                (
-                    (mr * f1 - mcr * f2) * rope.inv_mass,
-                    (mc * f2 - mcr * f1) * rope.inv_mass,
-                )
+                let f = drive + self.track_force(dir);
+                let nf = n * friction;
+                let car = (mr * f + mcr * nf) - ((mr + mcr) * n) * rope.tension;
+                let rollers = ((mc + mcr) * n) * rope.tension - (mc * nf + mcr * f);
+                (car * rope.inv_mass, rollers * rope.inv_mass)
             }
             (Car::Moving(dir), Roller::Stuck) => (
                 (drive + self.track_force(dir) - n * rope.tension) * rope.inv_mass,
