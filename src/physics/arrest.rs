@@ -740,7 +740,7 @@ impl Arrest {
         let mut next = self.clone();
         if next.pending {
             next.pending = false;
-            let (pt, pd) = self.peaks_until_now(&y);
+            let (pt, pd) = self.peaks_until_now(&self.frozen(), &y);
             next.set_records(pt, pd, y[X]);
         }
         next.input = Input {
@@ -907,8 +907,7 @@ impl Arrest {
 
     /// Peak rope force and peak deceleration over the pending segment up to the current time,
     /// given the state `y` at the current time.
-    fn peaks_until_now(&self, y: &[f64; NS]) -> (f64, f64) {
-        let sys = self.frozen();
+    fn peaks_until_now(&self, sys: &Frozen, y: &[f64; NS]) -> (f64, f64) {
         let [tension, decel] = self.peaks;
         let pt = tension.until(self.t, sys.rope(y).tension);
         let pd = if self.mode.phase == Phase::Braking {
@@ -921,22 +920,22 @@ impl Arrest {
 
     /// Everything the model reports at the current time.
     pub fn outputs(&self) -> Outputs {
-        self.outputs_at(&self.state_now())
+        self.outputs_at(&self.frozen(), &self.state_now())
     }
 
-    /// The outputs for the state `y` at the current time.
-    fn outputs_at(&self, y: &[f64; NS]) -> Outputs {
+    /// The outputs for the state `y` at the current time (`sys`: the frozen system, shared by
+    /// the reads of one report so that the rope geometry is computed once).
+    fn outputs_at(&self, sys: &Frozen, y: &[f64; NS]) -> Outputs {
         let y = *y;
         let mut rec = self.rec;
         if self.pending && self.t > self.seg.t0 {
-            let (pt, pd) = self.peaks_until_now(&y);
+            let (pt, pd) = self.peaks_until_now(sys, &y);
             rec.peak_rope_force = rec.peak_rope_force.max(pt);
             if self.mode.phase == Phase::Braking {
                 rec.peak_deceleration = rec.peak_deceleration.max(pd);
                 rec.max_position = rec.max_position.max(y[X]);
             }
         }
-        let sys = self.frozen();
         let rope = sys.rope(&y);
         let m = self.mode;
         let braking = m.phase == Phase::Braking;
@@ -974,24 +973,25 @@ impl Arrest {
 
     /// Time derivatives of the continuous outputs at the current time.
     pub fn rates(&self) -> Rates {
-        self.rates_at(&self.state_now())
+        self.rates_at(&self.frozen(), &self.state_now())
     }
 
     /// Outputs, energy account, rates and rope stretch at the current time, from one
     /// evaluation of the state.
     pub fn report(&self) -> Report {
         let y = self.state_now();
+        let sys = self.frozen();
         Report {
-            outputs: self.outputs_at(&y),
-            energy: self.energy_at(&y),
-            rates: self.rates_at(&y),
+            outputs: self.outputs_at(&sys, &y),
+            energy: self.energy_at(&sys, &y),
+            rates: self.rates_at(&sys, &y),
             stretch: y[DELTA],
         }
     }
 
-    fn rates_at(&self, y: &[f64; NS]) -> Rates {
+    fn rates_at(&self, sys: &Frozen, y: &[f64; NS]) -> Rates {
         let mut dy = [0.0; NS];
-        self.frozen().rhs(self.t, y, &mut dy);
+        sys.rhs(self.t, y, &mut dy);
         // the braking distance grows while the car moves on past its farthest point (within
         // the pending piece the position rises monotonically while the velocity is positive)
         let advancing = self.mode.phase == Phase::Braking
@@ -1016,14 +1016,13 @@ impl Arrest {
 
     /// The energy balance at the current time.
     pub fn energy(&self) -> EnergyAccount {
-        self.energy_at(&self.state_now())
+        self.energy_at(&self.frozen(), &self.state_now())
     }
 
-    fn energy_at(&self, y: &[f64; NS]) -> EnergyAccount {
+    fn energy_at(&self, sys: &Frozen, y: &[f64; NS]) -> EnergyAccount {
         let y = *y;
         let p = &self.params;
         let d = &self.d;
-        let sys = self.frozen();
         let braking = self.mode.phase == Phase::Braking;
         let x_imp = if braking {
             self.rec.impact_position
