@@ -296,7 +296,7 @@ impl<const N: usize> Dense<N> {
 
 /// One accepted piece of the solution on \[t0, t1\], ending either at the step's end or at the
 /// first event (then `event` names the event function that fired at t1).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct Segment<const N: usize> {
     pub t0: f64,
     pub t1: f64,
@@ -309,6 +309,21 @@ pub struct Segment<const N: usize> {
     pub dense: Dense<N>,
     pub has_dense: bool,
     pub event: Option<usize>,
+}
+
+/// Equal pieces: the dense output counts only where it has been built.
+impl<const N: usize> PartialEq for Segment<N> {
+    fn eq(&self, o: &Self) -> bool {
+        self.t0 == o.t0
+            && self.t1 == o.t1
+            && self.y0 == o.y0
+            && self.y1 == o.y1
+            && self.f0 == o.f0
+            && self.f1 == o.f1
+            && self.has_dense == o.has_dense
+            && (!self.has_dense || self.dense == o.dense)
+            && self.event == o.event
+    }
 }
 
 impl<const N: usize> Segment<N> {
@@ -350,6 +365,8 @@ pub struct Stats {
     pub accepted_steps: u64,
     pub rejected_steps: u64,
     pub events: u64,
+    /// Pieces of the solution the caller computed in closed form instead of by steps.
+    pub closed_form_segments: u64,
 }
 
 /// Why the integrator could not go on.
@@ -797,22 +814,42 @@ impl<const N: usize> Integrator<N> {
     }
 }
 
-/// Root of event function `i` in (a, b] with g(a) >= 0 > g(b), by regula falsi with the
-/// Anderson–Björck modification on the dense output; every trial point keeps at least a
-/// quarter of the tolerance from the bracket's ends, so the bracket closes once the secant
-/// has converged. Returns the right end of the final bracket (where g < 0), within about
-/// 1e-13 s (relative to max(1, |t|)).
+/// Root of event function `i` in (a, b] with g(a) >= 0 > g(b), on the dense output (see
+/// [`bracketed_root`]).
 fn locate<const N: usize, S: System<N>>(
     sys: &S,
     dense: &Dense<N>,
     i: usize,
+    a: f64,
+    b: f64,
+    ga: f64,
+    gb: f64,
+) -> f64 {
+    let mut y = [0.0; N];
+    bracketed_root(
+        |t| {
+            dense.eval_first(t, &mut y, S::DYNAMIC);
+            sys.event(i, t, &y)
+        },
+        a,
+        b,
+        ga,
+        gb,
+    )
+}
+
+/// Root of `g` in (a, b] with g(a) >= 0 > g(b), by regula falsi with the Anderson–Björck
+/// modification; every trial point keeps at least a quarter of the tolerance from the bracket's
+/// ends, so the bracket closes once the secant has converged. Returns the right end of the final
+/// bracket (where g < 0), within about 1e-13 s (relative to max(1, |t|)).
+pub fn bracketed_root(
+    mut g: impl FnMut(f64) -> f64,
     mut a: f64,
     mut b: f64,
     mut ga: f64,
     mut gb: f64,
 ) -> f64 {
     let tol = 1e-13 * a.abs().max(1.0);
-    let mut y = [0.0; N];
     let mut side = 0i8;
     for _ in 0..200 {
         if b - a <= tol {
@@ -828,8 +865,7 @@ fn locate<const N: usize, S: System<N>>(
         }
         let margin = 0.25 * tol;
         t = t.clamp(a + margin, b - margin);
-        dense.eval_first(t, &mut y, S::DYNAMIC);
-        let gt = sys.event(i, t, &y);
+        let gt = g(t);
         if gt >= 0.0 {
             // the root is in (t, b]: scale the retained end's value when it is kept twice
             if side == -1 {

@@ -9,7 +9,7 @@
 
 use super::codec::{Reader, Writer};
 use super::params::{ParamError, Params};
-use crate::solver::{Integrator, Segment, SolverError, Stats, System, MAX_EVENTS};
+use crate::solver::{bracketed_root, Integrator, Segment, SolverError, Stats, System, MAX_EVENTS};
 use std::cell::Cell;
 
 /// Number of continuous states.
@@ -428,6 +428,11 @@ pub struct Arrest {
     /// Between calls a pending segment always has its dense output.
     seg: Segment<NS>,
     pending: bool,
+    /// The closed-form flow of the pending segment, when it is one (derived from the segment's
+    /// start and the mode; it stands in for the dense output).
+    rocking: Option<Rocking>,
+    /// Whether the rocking motion is computed in closed form (tests compare both ways).
+    closed_form: bool,
     /// Peaks of the rope force and of the deceleration over the pending segment (derived from
     /// it and the records, so not serialized but recomputed).
     peaks: [Peak; 2],
@@ -529,6 +534,181 @@ impl Span {
             inv_mass,
         }
     }
+}
+
+/// The closed-form flow of the car rocking on the taut rope while the rollers stand (the motion
+/// after the first stop): the pay-out is fixed, so the car is a mass on a linear spring-damper
+/// with constant coefficients, m_c v' = D - n k delta - n c v with delta' = x' = v and D the
+/// constant force (gravity, external force, track resistance in the direction of motion). With
+/// u = delta - D / (n k): u'' + 2 sigma u' + omega_0^2 u = 0, underdamped here,
+/// u = exp(-sigma t) (a cos(omega_d t) + b sin(omega_d t)). The energy account follows in closed
+/// form: the track and external work from the displacement, the damping loss from the energy
+/// balance of the oscillator. Events are located on it as on the dense output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Rocking {
+    t0: f64,
+    y0: [f64; NS],
+    sigma: f64,
+    omega: f64,
+    delta_eq: f64,
+    a: f64,
+    b: f64,
+    /// D, the external force, the track force (N), m_c (kg), n k (N/m).
+    drive: f64,
+    force: f64,
+    track: f64,
+    mc: f64,
+    nk: f64,
+}
+
+impl Rocking {
+    /// The flow from (t0, y0) in the mode of `sys`, if it is one this applies to: braking, the
+    /// car moving, the rollers stuck, the rope taut, no force ramp, clearly underdamped.
+    fn new(sys: &Frozen, t0: f64, y0: &[f64; NS]) -> Option<Rocking> {
+        let m = sys.mode;
+        if m.phase != Phase::Braking
+            || m.roller != Roller::Stuck
+            || m.rope != Rope::Taut
+            || sys.input.slope != 0.0
+        {
+            return None;
+        }
+        let Car::Moving(dir) = m.car else {
+            return None;
+        };
+        let d = sys.d;
+        let n = d.n;
+        let span = sys.span(y0[P]);
+        let mc = span.mc;
+        let nk = n * span.stiffness;
+        let sigma = 0.5 * n * sys.p.rope_damping / mc;
+        let w0sq = nk / mc;
+        let wd2 = w0sq - sigma * sigma;
+        // away from critical damping (the rocking of the defaults has zeta ~ 0.1)
+        if !(wd2 > 0.25 * w0sq && w0sq.is_finite()) {
+            return None;
+        }
+        let omega = wd2.sqrt();
+        let force = sys.input.at(t0);
+        let track = sys.track_force(dir);
+        let drive = d.m_total * d.g_sin + force + track;
+        let delta_eq = drive / nk;
+        let a = y0[DELTA] - delta_eq;
+        let b = (y0[V] + sigma * a) / omega;
+        Some(Rocking {
+            t0,
+            y0: *y0,
+            sigma,
+            omega,
+            delta_eq,
+            a,
+            b,
+            drive,
+            force,
+            track,
+            mc,
+            nk,
+        })
+    }
+
+    /// The state at time t.
+    fn state(&self, t: f64) -> [f64; NS] {
+        let tau = t - self.t0;
+        let e = (-self.sigma * tau).exp();
+        let (s, c) = (self.omega * tau).sin_cos();
+        let (a, b, w, sg) = (self.a, self.b, self.omega, self.sigma);
+        let u = e * (a * c + b * s);
+        let v = e * ((b * w - sg * a) * c - (a * w + sg * b) * s);
+        let y0 = &self.y0;
+        let delta = self.delta_eq + u;
+        let moved = delta - y0[DELTA];
+        let mut y = *y0;
+        y[V] = v;
+        y[DELTA] = delta;
+        y[X] = y0[X] + moved;
+        y[W_TRACK] = y0[W_TRACK] - self.track * moved;
+        y[W_EXT] = y0[W_EXT] + self.force * moved;
+        // n c v^2 = D v - d/dt (m_c v^2 / 2 + n k delta^2 / 2)
+        y[W_DAMP] = y0[W_DAMP] + self.drive * moved
+            - 0.5 * self.mc * (v * v - y0[V] * y0[V])
+            - 0.5 * self.nk * (delta * delta - y0[DELTA] * y0[DELTA]);
+        y
+    }
+
+    /// The next time after t0 at which the car's velocity is zero (its next stop).
+    fn next_stop(&self) -> f64 {
+        // v = exp(-sigma t) (p cos(w t) + q sin(w t)) = 0 where w t = phi + pi/2 (mod pi)
+        let (a, b, w, sg) = (self.a, self.b, self.omega, self.sigma);
+        let (p, q) = (b * w - sg * a, -(a * w + sg * b));
+        let phase = q.atan2(p) + std::f64::consts::FRAC_PI_2;
+        // the first root beyond a hair of the half period (the run may start at a stop)
+        let pi = std::f64::consts::PI;
+        let k = ((1e-9 * pi - phase) / pi).ceil();
+        self.t0 + (phase + k * pi) / w
+    }
+}
+
+/// A closed-form segment of the rocking motion from the integrator's time and state, ending at
+/// the car's next stop or at the first other event before it (the event functions are sampled
+/// at quarters of the way, as steps of this length would see them, and the crossing located on
+/// the flow). Advances the integrator to the segment's end; None where the flow does not apply.
+fn rocking_segment(
+    sys: &Frozen,
+    integ: &mut Integrator<NS>,
+    seg: &mut Segment<NS>,
+) -> Option<Rocking> {
+    let (t0, y0) = (integ.t, integ.y);
+    let r = Rocking::new(sys, t0, &y0)?;
+    let (kinds, n) = active_events(&sys.mode, sys.p);
+    let stop = kinds[..n].iter().position(|&k| k == Event::CarStop)?;
+    let t_stop = r.next_stop();
+    const SAMPLES: usize = 4;
+    let mut g_prev = [0.0; MAX_EVENTS];
+    sys.events(t0, &y0, &mut g_prev);
+    let mut t_prev = t0;
+    let mut first: Option<(f64, usize)> = None;
+    for j in 1..=SAMPLES {
+        let t = if j == SAMPLES {
+            t_stop
+        } else {
+            t0 + (t_stop - t0) * j as f64 / SAMPLES as f64
+        };
+        let mut g = [0.0; MAX_EVENTS];
+        sys.events(t, &r.state(t), &mut g);
+        for i in (0..n).filter(|&i| i != stop) {
+            if g_prev[i] >= 0.0 && g[i] < 0.0 {
+                let te = bracketed_root(
+                    |tt| sys.event(i, tt, &r.state(tt)),
+                    t_prev,
+                    t,
+                    g_prev[i],
+                    g[i],
+                );
+                if first.is_none_or(|(tf, _)| te < tf) {
+                    first = Some((te, i));
+                }
+            }
+        }
+        if first.is_some() {
+            break;
+        }
+        (g_prev, t_prev) = (g, t);
+    }
+    let (t1, event) = first.unwrap_or((t_stop, stop));
+    seg.t0 = t0;
+    seg.t1 = t1;
+    seg.y0 = y0;
+    seg.y1 = r.state(t1);
+    seg.f0 = integ.k1;
+    sys.rhs(t1, &seg.y1, &mut seg.f1);
+    seg.has_dense = false;
+    seg.event = Some(event);
+    integ.t = t1;
+    integ.y = seg.y1;
+    integ.forget();
+    integ.stats.events += 1;
+    integ.stats.closed_form_segments += 1;
+    Some(r)
 }
 
 const MAX_BURST: u32 = 200;
@@ -639,6 +819,8 @@ impl Arrest {
             integ,
             seg: Segment::EMPTY,
             pending: false,
+            rocking: None,
+            closed_form: true,
             peaks: [Peak::NONE; 2],
             q_end: None,
             t: 0.0,
@@ -767,7 +949,10 @@ impl Arrest {
     /// State at the current time.
     fn state_now(&self) -> [f64; NS] {
         match self.pending_segment() {
-            Some(seg) => seg.state_at(self.t),
+            Some(seg) => match &self.rocking {
+                Some(r) if self.t > seg.t0 && self.t < seg.t1 => r.state(self.t),
+                _ => seg.state_at(self.t),
+            },
             None => self.integ.y,
         }
     }
@@ -810,7 +995,8 @@ impl Arrest {
                 let seg = &self.seg;
                 if t < seg.t1 {
                     // the run rests inside this piece: its states come from the dense output
-                    if !seg.has_dense {
+                    // (or the closed form)
+                    if !seg.has_dense && self.rocking.is_none() {
                         self.integ.dense_output(&frozen!(self), &mut self.seg);
                     }
                     break;
@@ -835,9 +1021,16 @@ impl Arrest {
                     break;
                 }
                 let sys = stepping!(self);
-                self.integ
-                    .next_segment(&sys, &mut self.seg)
-                    .map_err(SimError::Solver)?;
+                self.rocking = if self.closed_form {
+                    rocking_segment(&sys, &mut self.integ, &mut self.seg)
+                } else {
+                    None
+                };
+                if self.rocking.is_none() {
+                    self.integ
+                        .next_segment(&sys, &mut self.seg)
+                        .map_err(SimError::Solver)?;
+                }
                 self.pending = true;
                 let start = self
                     .q_end
@@ -846,6 +1039,7 @@ impl Arrest {
                     &sys,
                     &mut self.integ,
                     &mut self.seg,
+                    self.rocking.as_ref(),
                     [self.rec.peak_rope_force, self.rec.peak_deceleration],
                     start,
                 );
@@ -1355,25 +1549,28 @@ impl Arrest {
         w.u64(it.stats.accepted_steps);
         w.u64(it.stats.rejected_steps);
         w.u64(it.stats.events);
+        w.u64(it.stats.closed_form_segments);
         match self.pending_segment() {
             None => w.u8(0),
             Some(s) => {
-                debug_assert!(
-                    s.has_dense,
-                    "a resting pending segment has its dense output"
-                );
-                w.u8(1);
+                // 1: a step with its dense output; 2: a closed-form segment (its flow follows
+                // from the start and the mode)
+                let closed = self.rocking.is_some();
+                debug_assert!(closed || s.has_dense, "a resting step has its dense output");
+                w.u8(if closed { 2 } else { 1 });
                 w.f64(s.t0);
                 w.f64(s.t1);
                 w.f64s(&s.y0);
                 w.f64s(&s.y1);
                 w.f64s(&s.f0);
                 w.f64s(&s.f1);
-                w.f64(s.dense.t0);
-                w.f64(s.dense.h);
-                w.f64s(&s.dense.y0);
-                for r in &s.dense.r {
-                    w.f64s(r);
+                if !closed {
+                    w.f64(s.dense.t0);
+                    w.f64(s.dense.h);
+                    w.f64s(&s.dense.y0);
+                    for r in &s.dense.r {
+                        w.f64s(r);
+                    }
                 }
                 w.u64(s.event.map_or(u64::MAX, |e| e as u64));
             }
@@ -1423,11 +1620,13 @@ impl Arrest {
             accepted_steps: r.u64()?,
             rejected_steps: r.u64()?,
             events: r.u64()?,
+            closed_form_segments: r.u64()?,
         };
         run.integ.forget();
-        run.pending = match r.u8()? {
+        let tag = r.u8()?;
+        run.pending = match tag {
             0 => false,
-            1 => {
+            1 | 2 => {
                 let seg = &mut run.seg;
                 seg.t0 = r.f64()?;
                 seg.t1 = r.f64()?;
@@ -1435,13 +1634,15 @@ impl Arrest {
                 seg.y1 = r.f64s()?;
                 seg.f0 = r.f64s()?;
                 seg.f1 = r.f64s()?;
-                seg.dense.t0 = r.f64()?;
-                seg.dense.h = r.f64()?;
-                seg.dense.y0 = r.f64s()?;
-                for row in seg.dense.r.iter_mut() {
-                    *row = r.f64s()?;
+                seg.has_dense = tag == 1;
+                if seg.has_dense {
+                    seg.dense.t0 = r.f64()?;
+                    seg.dense.h = r.f64()?;
+                    seg.dense.y0 = r.f64s()?;
+                    for row in seg.dense.r.iter_mut() {
+                        *row = r.f64s()?;
+                    }
                 }
-                seg.has_dense = true;
                 let ev = r.u64()?;
                 seg.event = if ev == u64::MAX {
                     None
@@ -1479,11 +1680,19 @@ impl Arrest {
             total_events: r.u64()?,
         };
         r.finish()?;
+        if tag == 2 {
+            let flow = Rocking::new(&frozen!(run), run.seg.t0, &run.seg.y0);
+            if flow.is_none() {
+                return Err("snapshot has a closed-form segment its mode does not allow".into());
+            }
+            run.rocking = flow;
+        }
         if run.pending {
             run.peaks = segment_peaks(
                 &frozen!(run),
                 &mut run.integ,
                 &mut run.seg,
+                run.rocking.as_ref(),
                 [run.rec.peak_rope_force, run.rec.peak_deceleration],
                 None,
             )
@@ -1673,6 +1882,7 @@ fn segment_peaks(
     sys: &Frozen,
     integ: &mut Integrator<NS>,
     seg: &mut Segment<NS>,
+    rocking: Option<&Rocking>,
     records: [f64; 2],
     start: Option<[(f64, f64); 2]>,
 ) -> ([Peak; 2], [(f64, f64); 2]) {
@@ -1691,10 +1901,21 @@ fn segment_peaks(
         if da > 0.0 && db < 0.0 && h > 0.0 {
             let estimate = hermite_max(a, da * h, b, db * h);
             if estimate >= records[j] - 0.1 * records[j].abs() {
-                if !seg.has_dense {
-                    integ.dense_output(sys, seg);
-                }
-                let (tm, qm) = interior_max(sys, seg, j, da, db);
+                let (tm, qm) = match rocking {
+                    Some(r) => interior_max(sys, seg.t0, seg.t1, |t| r.state(t), j, da, db),
+                    None => {
+                        if !seg.has_dense {
+                            integ.dense_output(sys, seg);
+                        }
+                        let dense = &seg.dense;
+                        let mut y = [0.0; NS];
+                        let state = |t| {
+                            dense.eval(t, &mut y);
+                            y
+                        };
+                        interior_max(sys, seg.t0, seg.t1, state, j, da, db)
+                    }
+                };
                 if qm > max {
                     (max, at) = (qm, tm);
                 }
@@ -1737,12 +1958,19 @@ fn hermite_max(a: f64, m0: f64, b: f64, m1: f64) -> f64 {
 /// The interior maximum of peak quantity `j` on a segment with a dense output, where its
 /// derivative falls from `da` > 0 at t0 to `db` < 0 at t1: the root of the derivative by the
 /// Illinois method (to 1e-10 of the step), and the largest value met.
-fn interior_max(sys: &Frozen, seg: &Segment<NS>, j: usize, da: f64, db: f64) -> (f64, f64) {
-    let (mut a, mut b, mut ga, mut gb) = (seg.t0, seg.t1, da, db);
+fn interior_max(
+    sys: &Frozen,
+    t0: f64,
+    t1: f64,
+    mut state: impl FnMut(f64) -> [f64; NS],
+    j: usize,
+    da: f64,
+    db: f64,
+) -> (f64, f64) {
+    let (mut a, mut b, mut ga, mut gb) = (t0, t1, da, db);
     let tol = 1e-10 * (b - a);
-    let mut best = (seg.t0, f64::NEG_INFINITY);
+    let mut best = (t0, f64::NEG_INFINITY);
     let mut side = 0i8;
-    let mut y = [0.0; NS];
     let mut f = [0.0; NS];
     for _ in 0..60 {
         if b - a <= tol {
@@ -1752,7 +1980,7 @@ fn interior_max(sys: &Frozen, seg: &Segment<NS>, j: usize, da: f64, db: f64) -> 
         if !(t > a && t < b) {
             t = 0.5 * (a + b);
         }
-        seg.dense.eval(t, &mut y);
+        let y = state(t);
         sys.rhs(t, &y, &mut f);
         let (q, dq) = sys.peak_quantities(t, &y, &f)[j];
         if q > best.1 {
@@ -2257,6 +2485,91 @@ mod internal_tests {
                 );
             }
         }
+    }
+
+    /// The rocking motion after the first stop is computed in closed form; stepping it with the
+    /// integrator instead (tight tolerance) must give the same run.
+    #[test]
+    fn the_rocking_motion_in_closed_form_agrees_with_the_integrator() {
+        for (mass, velocity) in [(3000.0, 5.0), (1000.0, 3.0), (5000.0, 7.0), (2000.0, 6.0)] {
+            let p = Params {
+                mass,
+                initial_velocity: velocity,
+                ..Params::default()
+            };
+            let run = |closed: bool| {
+                let mut a = Arrest::new(p, 1e-12).unwrap();
+                a.closed_form = closed;
+                let mut states = vec![];
+                for k in 1..=1000 {
+                    a.advance_to(k as f64 * 0.004, &mut |_| {}).unwrap();
+                    states.push(a.state_now());
+                }
+                a.advance_to(10.0, &mut |_| {}).unwrap();
+                (a, states)
+            };
+            let (exact, se) = run(true);
+            let (stepped, ss) = run(false);
+            assert!(
+                exact.stats().closed_form_segments > 3,
+                "{:?}",
+                exact.stats()
+            );
+            assert_eq!(stepped.stats().closed_form_segments, 0);
+            assert_eq!(exact.stats().events, stepped.stats().events);
+            let (oe, os) = (exact.outputs(), stepped.outputs());
+            let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+            assert!(
+                rel(oe.braking_distance, os.braking_distance) < 1e-11,
+                "{oe:?}\n{os:?}"
+            );
+            assert!((oe.arrest_time - os.arrest_time).abs() < 1e-11);
+            assert!(rel(oe.peak_rope_force, os.peak_rope_force) < 1e-10);
+            assert!(rel(oe.peak_deceleration, os.peak_deceleration) < 1e-10);
+            assert!((oe.position - os.position).abs() < 1e-10, "{oe:?}\n{os:?}");
+            let (ee, es) = (exact.energy(), stepped.energy());
+            for (a, b) in [
+                (ee.rope_damping, es.rope_damping),
+                (ee.track_resistance, es.track_resistance),
+                (ee.absorber_work, es.absorber_work),
+                (ee.rope_elastic, es.rope_elastic),
+            ] {
+                assert!((a - b).abs() < 1e-8 * ee.input(), "{ee:?}\n{es:?}");
+            }
+            assert!(ee.residual().abs() < 1e-9 * ee.input(), "{ee:?}");
+            // and along the way, every 4 ms
+            for (k, (a, b)) in se.iter().zip(&ss).enumerate() {
+                for i in [V, P, W, DELTA, X] {
+                    assert!(
+                        (a[i] - b[i]).abs() < 1e-9,
+                        "{} s, state {i}: {a:?} vs {b:?}",
+                        (k + 1) as f64 * 0.004
+                    );
+                }
+                assert!((a[W_DAMP] - b[W_DAMP]).abs() < 1e-8 * ee.input());
+            }
+        }
+    }
+
+    /// A run saved inside a closed-form segment restores and continues bit for bit.
+    #[test]
+    fn a_run_saved_inside_a_closed_form_segment_continues_bit_for_bit() {
+        let mut a = Arrest::new(Params::default(), Arrest::DEFAULT_TOLERANCE).unwrap();
+        a.advance_to(1.5, &mut |_| {}).unwrap();
+        assert!(
+            a.pending && a.rocking.is_some(),
+            "1.5 s lies in the rocking motion"
+        );
+        let mut bytes = vec![];
+        a.to_bytes(&mut bytes);
+        let mut restored = Arrest::from_bytes(&bytes).unwrap();
+        assert_eq!(restored, a);
+        assert_eq!(restored.rocking, a.rocking);
+        assert_eq!(restored.outputs(), a.outputs());
+        a.advance_to(4.0, &mut |_| {}).unwrap();
+        restored.advance_to(4.0, &mut |_| {}).unwrap();
+        assert_eq!(restored.outputs(), a.outputs());
+        assert_eq!(restored.energy(), a.energy());
     }
 
     #[test]
