@@ -27,6 +27,7 @@ struct Run {
     accepted: u64,
     rejected: u64,
     events: u64,
+    closed_form: u64,
 }
 
 fn run(params: Params, rtol: f64, log: &mut dyn FnMut(std::fmt::Arguments<'_>)) -> Run {
@@ -45,6 +46,7 @@ fn run(params: Params, rtol: f64, log: &mut dyn FnMut(std::fmt::Arguments<'_>)) 
         accepted: s.accepted_steps,
         rejected: s.rejected_steps,
         events: s.events,
+        closed_form: s.closed_form_segments,
     }
 }
 
@@ -84,12 +86,12 @@ fn main() {
     let mut csv = String::from(
         "scenario,mass,velocity,rtol,braking_distance,peak_rope_force,arrest_time,peak_deceleration,\
          distance_rel_error,rope_force_rel_error,arrest_time_abs_error,energy_residual,\
-         rhs_evaluations,accepted_steps,rejected_steps,events,median_ns_per_arrest\n",
+         rhs_evaluations,accepted_steps,rejected_steps,events,closed_form_segments,median_ns_per_arrest\n",
     );
     let row = |csv: &mut String, name: &str, p: Params, rtol: f64, r: &Run, rf: &Run, ns: f64| {
         writeln!(
             csv,
-            "{name},{},{},{rtol:e},{:.15e},{:.15e},{:.15e},{:.15e},{:.3e},{:.3e},{:.3e},{:.3e},{},{},{},{},{ns:.0}",
+            "{name},{},{},{rtol:e},{:.15e},{:.15e},{:.15e},{:.15e},{:.3e},{:.3e},{:.3e},{:.3e},{},{},{},{},{},{ns:.0}",
             p.mass,
             p.initial_velocity,
             r.braking_distance,
@@ -104,6 +106,7 @@ fn main() {
             r.accepted,
             r.rejected,
             r.events,
+            r.closed_form,
         )
         .unwrap();
     };

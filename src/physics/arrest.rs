@@ -5,7 +5,9 @@
 //! every switch (impact, break-away, roller stop, slack/taut, damping clamp, car stop, car
 //! release, rope reserve, rope break, fade-out) is an event function located on the dense output,
 //! after which the mode changes and the integrator restarts. Mode transitions are written out
-//! explicitly, in the manner of the Modelica Standard Library's `PartialFriction`.
+//! explicitly, in the manner of the Modelica Standard Library's `PartialFriction`. Where the
+//! rollers stand and the rope is taut the motion is a linear oscillator, stepped in closed form
+//! (`Rocking`) instead of by the integrator.
 
 use super::codec::{Reader, Writer};
 use super::params::{ParamError, Params};
