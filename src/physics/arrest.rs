@@ -1318,7 +1318,8 @@ impl Arrest {
                     roller: Roller::Stuck,
                     ..self.mode
                 };
-                let hold = self.frozen_with(stuck).holding_force(t, y);
+                let held = self.frozen_with(stuck);
+                let hold = held.holding_force(t, y, &held.rope(y));
                 if hold <= self.frozen().breakaway_force(y) {
                     self.mode.roller = Roller::Stuck;
                     log(format_args!(
@@ -1957,9 +1958,9 @@ fn hermite_max(a: f64, m0: f64, b: f64, m1: f64) -> f64 {
     best
 }
 
-/// The interior maximum of peak quantity `j` on a segment with a dense output, where its
-/// derivative falls from `da` > 0 at t0 to `db` < 0 at t1: the root of the derivative by the
-/// Illinois method (to 1e-10 of the step), and the largest value met.
+/// The interior maximum of peak quantity `j` on [t0, t1] (the states from `state`), where its
+/// derivative falls from `da` > 0 at t0 to `db` < 0 at t1: the root of the derivative, and the
+/// value there.
 fn interior_max(
     sys: &Frozen,
     t0: f64,
@@ -1969,42 +1970,14 @@ fn interior_max(
     da: f64,
     db: f64,
 ) -> (f64, f64) {
-    let (mut a, mut b, mut ga, mut gb) = (t0, t1, da, db);
-    let tol = 1e-10 * (b - a);
-    let mut best = (t0, f64::NEG_INFINITY);
-    let mut side = 0i8;
-    let mut f = [0.0; NS];
-    for _ in 0..60 {
-        if b - a <= tol {
-            break;
-        }
-        let mut t = b - gb * (b - a) / (gb - ga);
-        if !(t > a && t < b) {
-            t = 0.5 * (a + b);
-        }
+    let mut quantity = |t: f64| {
         let y = state(t);
+        let mut f = [0.0; NS];
         sys.rhs(t, &y, &mut f);
-        let (q, dq) = sys.peak_quantities(t, &y, &f)[j];
-        if q > best.1 {
-            best = (t, q);
-        }
-        if dq > 0.0 {
-            a = t;
-            ga = dq;
-            if side == -1 {
-                gb *= 0.5;
-            }
-            side = -1;
-        } else {
-            b = t;
-            gb = dq;
-            if side == 1 {
-                ga *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    best
+        sys.peak_quantities(t, &y, &f)[j]
+    };
+    let tm = bracketed_root(|t| quantity(t).1, t0, t1, da, db);
+    (tm, quantity(tm).0)
 }
 
 impl Frozen<'_> {
@@ -2131,28 +2104,14 @@ impl Frozen<'_> {
 
     /// dT/dt of one rope in the frozen mode, where the rope carries tension (None elsewhere).
     fn tension_rate(&self, t: f64, y: &[f64; NS]) -> Option<f64> {
-        if self.mode.phase != Phase::Braking {
+        if self.mode.phase != Phase::Braking
+            || !matches!(self.mode.rope, Rope::Taut | Rope::ClampHigh)
+        {
             return None;
         }
-        let (v, w) = match (self.mode.car, self.mode.roller) {
-            (Car::Stuck, Roller::Stuck) => (0.0, 0.0),
-            (Car::Stuck, Roller::Slipping) => (0.0, y[W]),
-            (Car::Moving(_), Roller::Stuck) => (y[V], 0.0),
-            (Car::Moving(_), Roller::Slipping) => (y[V], y[W]),
-        };
-        let r = self.rope(y);
-        let length = self.p.rope_free_length + y[P];
-        // d(f_c)/dt = k (v - w) + delta dk/dt, dk/dt = -EA w / l^2
-        let elastic_rate =
-            r.stiffness * (v - w) - r.stretch * self.p.rope_axial_stiffness * w / (length * length);
-        match self.mode.rope {
-            Rope::Taut => {
-                let (dv, dw) = self.accelerations(t, y);
-                Some(elastic_rate + self.p.rope_damping * (dv - dw))
-            }
-            Rope::ClampHigh => Some(2.0 * elastic_rate),
-            _ => None,
-        }
+        let mut f = [0.0; NS];
+        self.rhs(t, y, &mut f);
+        Some(self.peak_quantities(t, y, &f)[0].1)
     }
 
     /// The rope force of one rope and the car's deceleration, each with its time derivative,
@@ -2208,10 +2167,9 @@ impl Frozen<'_> {
         [(rope.tension, tension_rate), (-f[V], -jerk)]
     }
 
-    /// Holding force of one stuck roller, H = T − (m_r/6) v'.
-    fn holding_force(&self, t: f64, y: &[f64; NS]) -> f64 {
-        let rope = self.rope(y);
-        let (a, _) = self.accelerations(t, y);
+    /// Holding force of one stuck roller, H = T − (m_r/6) v' (`rope`: the rope at `y`).
+    fn holding_force(&self, t: f64, y: &[f64; NS], rope: &RopeState) -> f64 {
+        let (a, _) = self.braking_accelerations(self.input.at(t), rope, self.kinetic_friction(y));
         rope.tension - rope.span_mass * SIXTH * a
     }
 
@@ -2381,11 +2339,7 @@ impl Frozen<'_> {
                 limit - force.abs()
             }
             Event::RollerStop => y[W],
-            Event::BreakAway => {
-                let (a, _) =
-                    self.braking_accelerations(self.input.at(t), r, self.kinetic_friction(y));
-                self.breakaway_force(y) - (r.tension - r.span_mass * SIXTH * a)
-            }
+            Event::BreakAway => self.breakaway_force(y) - self.holding_force(t, y, r),
             Event::RopeBreak => self.p.rope_breaking_force - r.tension,
             Event::RopeReserve => self.p.rope_reserve - y[P],
             Event::RopeTaut => -r.stretch,
