@@ -439,25 +439,35 @@ fn apply(f: &mut Fmu, op: &Op, k: &mut Known, saved: &mut Vec<Saved>) -> Result<
         }
         return Ok(());
     }
+    // the round trip starts with fmi2SerializedFMUstateSize (same row of the table)
+    let named = if matches!(op, Op::RoundTrip { .. }) {
+        "FMUstate"
+    } else {
+        function
+    };
+    refusal_named(f, status, named, op, &k.state)
+}
+
+/// After a call: an fmi2Error must have logged an error naming `named`; either way the
+/// messages are consumed.
+fn refusal_named(
+    f: &mut Fmu,
+    status: u32,
+    named: &str,
+    op: &dyn std::fmt::Debug,
+    state: &dyn std::fmt::Debug,
+) -> Result<(), TestCaseError> {
+    let msgs = f.new_messages();
     if status == ERROR {
-        // the round trip starts with fmi2SerializedFMUstateSize (same row of the table)
-        let named = if matches!(op, Op::RoundTrip { .. }) {
-            "FMUstate"
-        } else {
-            function
-        };
-        let msgs = f.new_messages();
         prop_assert!(
             msgs.iter()
                 .any(|(level, m)| *level == log::Level::Error && m.contains(named)),
             "{:?} in {:?}: no message naming {}: {:?}",
             op,
-            k.state,
-            function,
+            state,
+            named,
             msgs
         );
-    } else {
-        f.new_messages();
     }
     Ok(())
 }
@@ -892,26 +902,12 @@ fn apply_me(
             None => {}
         }
     }
-    if status == ERROR {
-        let named = if matches!(op, MeOp::Common(Op::RoundTrip { .. })) {
-            "FMUstate"
-        } else {
-            function
-        };
-        let msgs = f.new_messages();
-        prop_assert!(
-            msgs.iter()
-                .any(|(level, m)| *level == log::Level::Error && m.contains(named)),
-            "{:?} in {:?}: no message naming {}: {:?}",
-            op,
-            k.state,
-            function,
-            msgs
-        );
+    let named = if matches!(op, MeOp::Common(Op::RoundTrip { .. })) {
+        "FMUstate"
     } else {
-        f.new_messages();
-    }
-    Ok(())
+        function
+    };
+    refusal_named(f, status, named, op, &k.state)
 }
 
 proptest! {
