@@ -7,8 +7,9 @@
 //! - [`fmi`]: the generic FMI 2.0 layer (state machine, logging, value-reference dispatch)
 //!   and the `export_fmi2!` macro that expands the thin `extern "C"` shell.
 
-/// The generic FMI 2.0 layer (its own crate, shared with the other FMUs of the workspace).
-pub use fmi_layer::fmi;
+/// The generic FMI layer (its own crate, `fmi-layer/`, shared with the other FMUs of the
+/// workspace).
+pub use fmi_layer as fmi;
 pub mod model;
 pub mod physics;
 pub mod solver;

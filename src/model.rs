@@ -2,10 +2,10 @@
 //! parameters from the variable values, runs [`Arrest`], writes the outputs back. No FMI calls
 //! here and no physics either: only the mapping between the table and the physics.
 
-use crate::fmi::model::{Model, ModelError, Values};
 use crate::generated::{vr, GUID};
 use crate::physics::{Arrest, Outputs, Params, Report};
 use crate::variables::{MODEL_INFO, VARIABLES};
+use fmi_layer::model::{Model, ModelError, Values};
 use model_description::{ModelInfo, VarDef};
 
 /// The FMU's model: one arrest run and the FMI start time it is offset by.

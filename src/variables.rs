@@ -8,7 +8,7 @@
 // incline, positive downhill; the intercepting door stands at x = 0.
 
 use model_description::Deps::{All, Of};
-use model_description::{Capabilities, ModelInfo, UnitDef, VarDef};
+use model_description::{Capabilities, LogCategory, ModelInfo, UnitDef, VarDef};
 
 pub const MODEL_INFO: ModelInfo = ModelInfo {
     model_name: "TramcarBrake",
@@ -18,10 +18,10 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     version: env!("CARGO_PKG_VERSION"),
     units: UNITS,
     log_categories: &[
-        ("logStatusError", "Calls that return fmi2Error or fmi2Fatal"),
-        ("logStatusWarning", "Calls that return fmi2Warning or fmi2Discard"),
-        ("logEvents", "Model events: impact, break-away, re-stick, slack/taut, arrest, rope break and exhaustion"),
-        ("logCalls", "Every FMI function call (verbose)"),
+        (LogCategory::StatusError, "Calls that return fmi2Error or fmi2Fatal"),
+        (LogCategory::StatusWarning, "Calls that return fmi2Warning or fmi2Discard"),
+        (LogCategory::Events, "Model events: impact, break-away, re-stick, slack/taut, arrest, rope break and exhaustion"),
+        (LogCategory::Calls, "Every FMI function call (verbose)"),
     ],
     default_start_time: 0.0,
     default_stop_time: 10.0,

@@ -509,7 +509,7 @@ fn debug_logging_categories_are_checked() {
         &["unknown log category \"logNothing\"", "logStatusError"],
     );
     for (category, _) in MODEL_INFO.log_categories {
-        assert_eq!(f.debug_logging(false, &[category]), OK, "{category}");
+        assert_eq!(f.debug_logging(false, &[category.name()]), OK, "{category}");
     }
     f.new_messages();
     // SAFETY: a live instance; a NULL list with a non-zero count.

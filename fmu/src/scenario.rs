@@ -293,7 +293,7 @@ pub fn run_default(
         let categories: Vec<CString> = MODEL_INFO
             .log_categories
             .iter()
-            .map(|(n, _)| CString::new(*n).unwrap())
+            .map(|(n, _)| CString::new(n.name()).unwrap())
             .collect();
         let ptrs: Vec<*const c_char> = categories.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: `ptrs` holds `ptrs.len()` valid strings that outlive the call.

@@ -5,7 +5,7 @@
 use crate::generated::{vr, GUID};
 use crate::physics::{Hoist, HoistError, Outputs, Params};
 use crate::variables::{MODEL_INFO, VARIABLES};
-use fmi_layer::fmi::model::{Model, ModelError, Values};
+use fmi_layer::model::{Model, ModelError, Values};
 use model_description::{ModelInfo, VarDef};
 
 /// The FMU's model: one hoist run and the FMI start time it is offset by.

@@ -10,7 +10,7 @@
 // negative while it hauls in; drum speed and motor torque are positive in the pay-out sense.
 
 use model_description::Deps::{All, Of};
-use model_description::{Capabilities, ModelInfo, UnitDef, VarDef};
+use model_description::{Capabilities, LogCategory, ModelInfo, UnitDef, VarDef};
 
 pub const MODEL_INFO: ModelInfo = ModelInfo {
     model_name: "HoistWinch",
@@ -20,10 +20,10 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     version: env!("CARGO_PKG_VERSION"),
     units: UNITS,
     log_categories: &[
-        ("logStatusError", "Calls that return fmi2Error or fmi2Fatal"),
-        ("logStatusWarning", "Calls that return fmi2Warning or fmi2Discard"),
-        ("logEvents", "Model events: rope failure, rope slack/taut, motor torque limit reached/left"),
-        ("logCalls", "Every FMI function call (verbose)"),
+        (LogCategory::StatusError, "Calls that return fmi2Error or fmi2Fatal"),
+        (LogCategory::StatusWarning, "Calls that return fmi2Warning or fmi2Discard"),
+        (LogCategory::Events, "Model events: rope failure, rope slack/taut, motor torque limit reached/left"),
+        (LogCategory::Calls, "Every FMI function call (verbose)"),
     ],
     default_start_time: 0.0,
     default_stop_time: 10.0,

@@ -376,7 +376,7 @@ pub fn documentation_html_with(info: &ModelInfo, vars: &[VarDef], notes: &DocNot
             writeln!(
                 w,
                 "<tr><td><code>{}</code></td><td>{}</td></tr>",
-                esc(n),
+                esc(n.name()),
                 esc(d)
             )
             .unwrap();

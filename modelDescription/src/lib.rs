@@ -378,6 +378,51 @@ impl UnitDef {
     }
 }
 
+/// A log category of the FMI layer (`LogCategories` of the modelDescription). The layer logs
+/// in these and no others, so a name cannot be misspelt: the model's table names the enum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LogCategory {
+    /// Calls that return an error or fatal status (on unless switched off explicitly).
+    StatusError,
+    /// Calls that return a warning or discard status.
+    StatusWarning,
+    /// Model events (impact, mode switches, ...), as the model reports them.
+    Events,
+    /// A trace of every FMI call with its arguments.
+    Calls,
+}
+
+impl LogCategory {
+    /// Every category, in the order of the enum.
+    pub const ALL: [LogCategory; 4] = [
+        LogCategory::StatusError,
+        LogCategory::StatusWarning,
+        LogCategory::Events,
+        LogCategory::Calls,
+    ];
+
+    /// The category's name in the modelDescription and in `fmi2SetDebugLogging`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            LogCategory::StatusError => "logStatusError",
+            LogCategory::StatusWarning => "logStatusWarning",
+            LogCategory::Events => "logEvents",
+            LogCategory::Calls => "logCalls",
+        }
+    }
+
+    /// The category of a name, if it is one.
+    pub fn from_name(name: &str) -> Option<LogCategory> {
+        LogCategory::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+impl std::fmt::Display for LogCategory {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Model-level facts written into the XML besides the variables.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelInfo {
@@ -387,7 +432,9 @@ pub struct ModelInfo {
     pub author: &'static str,
     pub version: &'static str,
     pub units: &'static [UnitDef],
-    pub log_categories: &'static [(&'static str, &'static str)],
+    /// The log categories the FMU offers, each with the model's own description of what it
+    /// reports (written into `LogCategories`).
+    pub log_categories: &'static [(LogCategory, &'static str)],
     pub default_start_time: f64,
     pub default_stop_time: f64,
     pub default_tolerance: f64,

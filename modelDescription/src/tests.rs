@@ -21,7 +21,10 @@ const INFO: ModelInfo = ModelInfo {
     author: "tests",
     version: "1.2.3",
     units: UNITS,
-    log_categories: &[("logEvents", "Events"), ("logCalls", "Calls")],
+    log_categories: &[
+        (LogCategory::Events, "Events"),
+        (LogCategory::Calls, "Calls"),
+    ],
     default_start_time: 0.0,
     default_stop_time: 2.0,
     default_tolerance: 1e-6,
@@ -536,7 +539,7 @@ fn validate_rejects_broken_model_info() {
     info.units = TWICE;
     rejected(&info, &VARS[..0], &["`m` is declared twice"]);
     let mut info = INFO;
-    info.log_categories = &[("logEvents", "a"), ("logEvents", "b")];
+    info.log_categories = &[(LogCategory::Events, "a"), (LogCategory::Events, "b")];
     rejected(&info, VARS, &["logEvents"]);
 }
 

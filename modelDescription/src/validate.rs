@@ -66,11 +66,9 @@ fn check_info(info: &ModelInfo, errors: &mut Vec<String>) {
         }
     }
     let mut seen = HashMap::new();
-    for (name, description) in info.log_categories {
-        if name.trim().is_empty() {
-            errors.push("a log category has an empty name".to_string());
-        }
-        if seen.insert(*name, ()).is_some() {
+    for (category, description) in info.log_categories {
+        let name = category.name();
+        if seen.insert(name, ()).is_some() {
             errors.push(format!("log category `{name}` is declared twice"));
         }
         if description.trim().is_empty() {

@@ -205,8 +205,8 @@ pub fn model_description(info: &ModelInfo, vars: &[VarDef], guid: &str) -> FmiMo
             categories: info
                 .log_categories
                 .iter()
-                .map(|(name, description)| Category {
-                    name: name.to_string(),
+                .map(|(category, description)| Category {
+                    name: category.name().to_string(),
                     description: (!description.is_empty()).then(|| description.to_string()),
                 })
                 .collect(),

@@ -2,7 +2,13 @@
 
 use super::test_model::*;
 use super::*;
+use crate::LogCategory;
 use std::sync::{Arc, Mutex};
+
+const LOG_STATUS_ERROR: &str = LogCategory::StatusError.name();
+const LOG_STATUS_WARNING: &str = LogCategory::StatusWarning.name();
+const LOG_EVENTS: &str = LogCategory::Events.name();
+const LOG_CALLS: &str = LogCategory::Calls.name();
 
 type Log = Arc<Mutex<Vec<(Status, String, String)>>>;
 type Inst = Instance<FallingMass>;

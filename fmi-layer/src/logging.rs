@@ -1,18 +1,11 @@
 //! Logging through the master's callback, filtered by the log categories the model declares
-//! (`ModelInfo::log_categories`, written into `LogCategories` of modelDescription.xml).
+//! (`ModelInfo::log_categories`, written into `LogCategories` of modelDescription.xml). The
+//! categories are the typed [`LogCategory`]: a misspelt category does not compile.
 //!
 //! A message is formatted only when its category is on: callers pass a closure.
 
-use super::Status;
-
-/// Category of messages of calls that return `fmi2Error` or `fmi2Fatal`.
-pub const LOG_STATUS_ERROR: &str = "logStatusError";
-/// Category of messages of calls that return `fmi2Warning` or `fmi2Discard`.
-pub const LOG_STATUS_WARNING: &str = "logStatusWarning";
-/// Category of model events (reported by `Model::do_step`).
-pub const LOG_EVENTS: &str = "logEvents";
-/// Category of a trace of every FMI call with its arguments.
-pub const LOG_CALLS: &str = "logCalls";
+use crate::status::Status;
+pub use model_description::LogCategory;
 
 /// Where the messages of one instance go: the shell forwards them to the master's
 /// `fmi2CallbackLogger` (which adds the instance name and the component environment).
@@ -31,8 +24,9 @@ pub(crate) struct Logger {
     sink: Option<Box<dyn LogSink>>,
     /// The instance name, at the start of every message (many masters print only the message).
     prefix: String,
-    categories: &'static [(&'static str, &'static str)],
-    enabled: Vec<bool>,
+    categories: &'static [(LogCategory, &'static str)],
+    /// Per category (indexed by `LogCategory as usize`): declared by the model and switched on.
+    enabled: [bool; LogCategory::ALL.len()],
 }
 
 impl Logger {
@@ -41,13 +35,13 @@ impl Logger {
     pub(crate) fn new(
         sink: Option<Box<dyn LogSink>>,
         instance_name: &str,
-        categories: &'static [(&'static str, &'static str)],
+        categories: &'static [(LogCategory, &'static str)],
         logging_on: bool,
     ) -> Logger {
-        let enabled = categories
-            .iter()
-            .map(|(name, _)| logging_on || *name == LOG_STATUS_ERROR)
-            .collect();
+        let mut enabled = [false; LogCategory::ALL.len()];
+        for (category, _) in categories {
+            enabled[*category as usize] = logging_on || *category == LogCategory::StatusError;
+        }
         Logger {
             sink,
             prefix: format!("{instance_name}: "),
@@ -58,27 +52,33 @@ impl Logger {
 
     /// Is a message of `category` passed to the master? A category the model does not declare
     /// is off, except `logStatusError` (errors are always reported then).
-    pub(crate) fn enabled(&self, category: &str) -> bool {
+    pub(crate) fn enabled(&self, category: LogCategory) -> bool {
         if self.sink.is_none() {
             return false;
         }
-        match self
-            .categories
-            .iter()
-            .position(|(name, _)| *name == category)
-        {
-            Some(i) => self.enabled[i],
-            None => category == LOG_STATUS_ERROR,
+        if self.declares(category) {
+            self.enabled[category as usize]
+        } else {
+            category == LogCategory::StatusError
         }
     }
 
+    fn declares(&self, category: LogCategory) -> bool {
+        self.categories.iter().any(|(c, _)| *c == category)
+    }
+
     /// Log the message made by `message` if `category` is on (else `message` is not called).
-    pub(crate) fn log(&self, status: Status, category: &str, message: impl FnOnce() -> String) {
+    pub(crate) fn log(
+        &self,
+        status: Status,
+        category: LogCategory,
+        message: impl FnOnce() -> String,
+    ) {
         if self.enabled(category) {
             if let Some(sink) = &self.sink {
                 let mut text = self.prefix.clone();
                 text.push_str(&message());
-                sink.log(status, category, &text);
+                sink.log(status, category.name(), &text);
             }
         }
     }
@@ -87,7 +87,9 @@ impl Logger {
     /// An unknown (or NULL) name rejects the whole call and switches nothing.
     pub(crate) fn set(&mut self, logging_on: bool, names: &[Option<&str>]) -> Result<(), String> {
         if names.is_empty() {
-            self.enabled.iter_mut().for_each(|e| *e = logging_on);
+            for (category, _) in self.categories {
+                self.enabled[*category as usize] = logging_on;
+            }
             return Ok(());
         }
         let mut indices = Vec::with_capacity(names.len());
@@ -95,8 +97,8 @@ impl Logger {
             let Some(name) = name else {
                 return Err(format!("categories[{k}] is NULL"));
             };
-            match self.categories.iter().position(|(c, _)| c == name) {
-                Some(i) => indices.push(i),
+            match LogCategory::from_name(name).filter(|c| self.declares(*c)) {
+                Some(category) => indices.push(category as usize),
                 None => {
                     return Err(format!(
                         "unknown log category \"{name}\" (categories[{k}]); this FMU declares: {}",
@@ -112,7 +114,7 @@ impl Logger {
     }
 
     fn declared(&self) -> String {
-        let names: Vec<&str> = self.categories.iter().map(|(n, _)| *n).collect();
+        let names: Vec<&str> = self.categories.iter().map(|(c, _)| c.name()).collect();
         names.join(", ")
     }
 }
@@ -122,11 +124,13 @@ mod tests {
     use super::*;
     use std::sync::{Arc, Mutex};
 
-    const CATS: &[(&str, &str)] = &[
-        (LOG_STATUS_ERROR, ""),
-        (LOG_STATUS_WARNING, ""),
-        (LOG_EVENTS, ""),
-        (LOG_CALLS, ""),
+    use LogCategory::{Calls, Events, StatusError, StatusWarning};
+
+    const CATS: &[(LogCategory, &str)] = &[
+        (StatusError, ""),
+        (StatusWarning, ""),
+        (Events, ""),
+        (Calls, ""),
     ];
 
     fn logger(on: bool) -> (Logger, Arc<Mutex<Vec<String>>>) {
@@ -141,24 +145,24 @@ mod tests {
     #[test]
     fn errors_are_on_by_default_and_debug_categories_follow_logging_on() {
         let (l, _) = logger(false);
-        assert!(l.enabled(LOG_STATUS_ERROR));
-        assert!(!l.enabled(LOG_EVENTS));
-        assert!(!l.enabled(LOG_CALLS));
+        assert!(l.enabled(StatusError));
+        assert!(!l.enabled(Events));
+        assert!(!l.enabled(Calls));
         let (l, _) = logger(true);
-        assert!(l.enabled(LOG_EVENTS) && l.enabled(LOG_CALLS) && l.enabled(LOG_STATUS_WARNING));
+        assert!(l.enabled(Events) && l.enabled(Calls) && l.enabled(StatusWarning));
     }
 
     #[test]
     fn message_is_not_formatted_when_category_is_off() {
         let (l, seen) = logger(false);
         let mut formatted = false;
-        l.log(Status::Ok, LOG_CALLS, || {
+        l.log(Status::Ok, Calls, || {
             formatted = true;
             "x".into()
         });
         assert!(!formatted);
         assert!(seen.lock().unwrap().is_empty());
-        l.log(Status::Error, LOG_STATUS_ERROR, || "bad".into());
+        l.log(Status::Error, StatusError, || "bad".into());
         assert_eq!(
             *seen.lock().unwrap(),
             vec!["logStatusError: inst: bad".to_string()]
@@ -169,23 +173,26 @@ mod tests {
     fn set_debug_logging_semantics() {
         let (mut l, _) = logger(false);
         l.set(true, &[]).unwrap();
-        assert!(CATS.iter().all(|(c, _)| l.enabled(c)));
-        l.set(false, &[Some(LOG_CALLS)]).unwrap();
-        assert!(!l.enabled(LOG_CALLS) && l.enabled(LOG_EVENTS));
+        assert!(CATS.iter().all(|(c, _)| l.enabled(*c)));
+        l.set(false, &[Some(Calls.name())]).unwrap();
+        assert!(!l.enabled(Calls) && l.enabled(Events));
         // unknown category: error, nothing switched
         let err = l
-            .set(false, &[Some(LOG_EVENTS), Some("logNope")])
+            .set(false, &[Some(Events.name()), Some("logNope")])
             .unwrap_err();
-        assert!(err.contains("logNope") && err.contains(LOG_EVENTS), "{err}");
-        assert!(l.enabled(LOG_EVENTS));
+        assert!(
+            err.contains("logNope") && err.contains(Events.name()),
+            "{err}"
+        );
+        assert!(l.enabled(Events));
         assert!(l.set(true, &[None]).is_err());
         l.set(false, &[]).unwrap();
-        assert!(CATS.iter().all(|(c, _)| !l.enabled(c)));
+        assert!(CATS.iter().all(|(c, _)| !l.enabled(*c)));
     }
 
     #[test]
     fn no_sink_means_nothing_enabled() {
         let l = Logger::new(None, "inst", CATS, true);
-        assert!(!l.enabled(LOG_STATUS_ERROR));
+        assert!(!l.enabled(StatusError));
     }
 }

@@ -13,13 +13,10 @@
 
 use std::fmt;
 
-/// The interface an instance was created for (`fmuType` of `fmi2Instantiate`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Interface {
-    ModelExchange,
-    CoSimulation,
-}
+pub use crate::interface::Interface;
+use crate::snapshot::MachineState;
 
+/// What FMI 2.0 says of an interface: its `fmi2Type` and the states of its state machine.
 impl Interface {
     /// The interface of an `fmi2Type` value (`fmi2ModelExchange` = 0, `fmi2CoSimulation` = 1).
     pub const fn from_fmu_type(fmu_type: u32) -> Option<Interface> {
@@ -30,7 +27,7 @@ impl Interface {
         }
     }
 
-    /// The `fmi2Type` value (also the interface's code in a serialized FMU state).
+    /// The `fmi2Type` value.
     pub const fn fmu_type(self) -> u32 {
         match self {
             Interface::ModelExchange => 0,
@@ -46,26 +43,30 @@ impl Interface {
         }
     }
 
-    /// The name used in messages ("Model Exchange", "Co-Simulation").
-    pub const fn name(self) -> &'static str {
-        match self {
-            Interface::ModelExchange => "Model Exchange",
-            Interface::CoSimulation => "Co-Simulation",
-        }
-    }
-
     /// The states an instance of this interface can be in.
     pub const fn states(self) -> States {
         match self {
-            Interface::ModelExchange => States::of(&[I, N, V, K, T, E, Z]),
-            Interface::CoSimulation => States::of(&[I, N, C, P, F, X, T, E, Z]),
+            Interface::ModelExchange => States::of(&[
+                Instantiated,
+                InitializationMode,
+                EventMode,
+                ContinuousTimeMode,
+                Terminated,
+                Error,
+                Fatal,
+            ]),
+            Interface::CoSimulation => States::of(&[
+                Instantiated,
+                InitializationMode,
+                StepComplete,
+                StepInProgress,
+                StepFailed,
+                StepCanceled,
+                Terminated,
+                Error,
+                Fatal,
+            ]),
         }
-    }
-}
-
-impl fmt::Display for Interface {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }
 
@@ -125,14 +126,39 @@ impl State {
     const fn bit(self) -> u16 {
         1 << self as u16
     }
+}
 
-    /// The state's code in a serialized FMU state.
-    pub(crate) const fn code(self) -> u8 {
+/// What FMU states and their byte format need of an FMI 2.0 state.
+impl MachineState for State {
+    const INSTANTIATED: State = State::Instantiated;
+
+    fn code(self) -> u8 {
         self as u8
     }
 
-    pub(crate) fn from_code(code: u8) -> Option<State> {
-        State::ALL.iter().copied().find(|s| s.code() == code)
+    fn from_code(code: u8) -> Option<State> {
+        State::ALL.iter().copied().find(|s| *s as u8 == code)
+    }
+
+    fn exists_for(self, interface: Interface) -> bool {
+        interface.states().contains(self)
+    }
+
+    fn can_be_saved(self) -> bool {
+        !matches!(self, State::StepInProgress | State::Fatal)
+    }
+
+    fn has_model(self) -> Option<bool> {
+        match self {
+            State::Instantiated | State::InitializationMode => Some(false),
+            State::StepComplete
+            | State::StepFailed
+            | State::StepCanceled
+            | State::Terminated
+            | State::EventMode
+            | State::ContinuousTimeMode => Some(true),
+            State::StepInProgress | State::Error | State::Fatal => None,
+        }
     }
 }
 
@@ -233,27 +259,54 @@ pub enum Call {
 }
 
 use State::{
-    ContinuousTimeMode as K, Error as E, EventMode as V, Fatal as Z, InitializationMode as N,
-    Instantiated as I, StepCanceled as X, StepComplete as C, StepFailed as F, StepInProgress as P,
-    Terminated as T,
+    ContinuousTimeMode, Error, EventMode, Fatal, InitializationMode, Instantiated, StepCanceled,
+    StepComplete, StepFailed, StepInProgress, Terminated,
 };
 
 /// Co-Simulation: after instantiation, in every state but the running step and fatal.
-const ANY_BUT_RUNNING: &[State] = &[I, N, C, F, X, T, E];
+const ANY_BUT_RUNNING: &[State] = &[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+];
 /// Co-Simulation: where values can be read: from initialization mode on.
-const READABLE: &[State] = &[N, C, F, X, T, E];
+const READABLE: &[State] = &[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+];
 /// Co-Simulation: where values can be written (which variable in which state: see `Instance`).
-const WRITABLE: &[State] = &[I, N, C];
+const WRITABLE: &[State] = &[Instantiated, InitializationMode, StepComplete];
 /// Co-Simulation: where the status of a step can be inquired.
-const STEP_STATUS: &[State] = &[C, P, F, T];
+const STEP_STATUS: &[State] = &[StepComplete, StepInProgress, StepFailed, Terminated];
 
 /// Model Exchange: after instantiation, in every state but fatal.
-const ME_ANY: &[State] = &[I, N, V, K, T, E];
+const ME_ANY: &[State] = &[
+    Instantiated,
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+];
 /// Model Exchange: where values, states, derivatives and event indicators can be read (in
 /// error "for debugging only", as the standard says).
-const ME_READABLE: &[State] = &[N, V, K, T, E];
+const ME_READABLE: &[State] = &[
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+];
 /// Model Exchange: the two modes of a running simulation.
-const ME_RUNNING: &[State] = &[V, K];
+const ME_RUNNING: &[State] = &[EventMode, ContinuousTimeMode];
 
 /// THE table: every function, its C name and the states in which it may be called, for a
 /// Co-Simulation instance and for a Model Exchange instance.
@@ -261,21 +314,21 @@ const ME_RUNNING: &[State] = &[V, K];
 #[rustfmt::skip]
 pub const TABLE: &[(Call, &str, States, States)] = &[
     //                                                                 Co-Simulation                          Model Exchange
-    (Call::SetDebugLogging,           "fmi2SetDebugLogging",          States::of(&[I, N, C, P, F, X, T, E]),  States::of(ME_ANY)),
-    (Call::FreeInstance,              "fmi2FreeInstance",             States::of(&[I, N, C, F, X, T, E, Z]),  States::of(&[I, N, V, K, T, E, Z])),
-    (Call::SetupExperiment,           "fmi2SetupExperiment",          States::of(&[I]),                       States::of(&[I])),
-    (Call::EnterInitializationMode,   "fmi2EnterInitializationMode",  States::of(&[I]),                       States::of(&[I])),
-    (Call::ExitInitializationMode,    "fmi2ExitInitializationMode",   States::of(&[N]),                       States::of(&[N])),
-    (Call::Terminate,                 "fmi2Terminate",                States::of(&[C, F]),                    States::of(ME_RUNNING)),
+    (Call::SetDebugLogging,           "fmi2SetDebugLogging",          States::of(&[Instantiated, InitializationMode, StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated, Error]),  States::of(ME_ANY)),
+    (Call::FreeInstance,              "fmi2FreeInstance",             States::of(&[Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error, Fatal]),  States::of(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error, Fatal])),
+    (Call::SetupExperiment,           "fmi2SetupExperiment",          States::of(&[Instantiated]),                       States::of(&[Instantiated])),
+    (Call::EnterInitializationMode,   "fmi2EnterInitializationMode",  States::of(&[Instantiated]),                       States::of(&[Instantiated])),
+    (Call::ExitInitializationMode,    "fmi2ExitInitializationMode",   States::of(&[InitializationMode]),                       States::of(&[InitializationMode])),
+    (Call::Terminate,                 "fmi2Terminate",                States::of(&[StepComplete, StepFailed]),                    States::of(ME_RUNNING)),
     (Call::Reset,                     "fmi2Reset",                    States::of(ANY_BUT_RUNNING),            States::of(ME_ANY)),
     (Call::GetReal,                   "fmi2GetReal",                  States::of(READABLE),                   States::of(ME_READABLE)),
     (Call::GetInteger,                "fmi2GetInteger",               States::of(READABLE),                   States::of(ME_READABLE)),
     (Call::GetBoolean,                "fmi2GetBoolean",               States::of(READABLE),                   States::of(ME_READABLE)),
     (Call::GetString,                 "fmi2GetString",                States::of(READABLE),                   States::of(ME_READABLE)),
-    (Call::SetReal,                   "fmi2SetReal",                  States::of(WRITABLE),                   States::of(&[I, N, V, K])),
-    (Call::SetInteger,                "fmi2SetInteger",               States::of(WRITABLE),                   States::of(&[I, N, V])),
-    (Call::SetBoolean,                "fmi2SetBoolean",               States::of(WRITABLE),                   States::of(&[I, N, V])),
-    (Call::SetString,                 "fmi2SetString",                States::of(WRITABLE),                   States::of(&[I, N, V])),
+    (Call::SetReal,                   "fmi2SetReal",                  States::of(WRITABLE),                   States::of(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode])),
+    (Call::SetInteger,                "fmi2SetInteger",               States::of(WRITABLE),                   States::of(&[Instantiated, InitializationMode, EventMode])),
+    (Call::SetBoolean,                "fmi2SetBoolean",               States::of(WRITABLE),                   States::of(&[Instantiated, InitializationMode, EventMode])),
+    (Call::SetString,                 "fmi2SetString",                States::of(WRITABLE),                   States::of(&[Instantiated, InitializationMode, EventMode])),
     (Call::GetFmuState,               "fmi2GetFMUstate",              States::of(ANY_BUT_RUNNING),            States::of(ME_ANY)),
     (Call::SetFmuState,               "fmi2SetFMUstate",              States::of(ANY_BUT_RUNNING),            States::of(ME_ANY)),
     (Call::FreeFmuState,              "fmi2FreeFMUstate",             States::of(ANY_BUT_RUNNING),            States::of(ME_ANY)),
@@ -283,25 +336,25 @@ pub const TABLE: &[(Call, &str, States, States)] = &[
     (Call::SerializeFmuState,         "fmi2SerializeFMUstate",        States::of(ANY_BUT_RUNNING),            States::of(ME_ANY)),
     (Call::DeSerializeFmuState,       "fmi2DeSerializeFMUstate",      States::of(ANY_BUT_RUNNING),            States::of(ME_ANY)),
     (Call::GetDirectionalDerivative,  "fmi2GetDirectionalDerivative", States::of(READABLE),                   States::of(ME_READABLE)),
-    (Call::SetRealInputDerivatives,   "fmi2SetRealInputDerivatives",  States::of(&[I, N, C]),                 States::NONE),
-    (Call::GetRealOutputDerivatives,  "fmi2GetRealOutputDerivatives", States::of(&[C, F, X, T, E]),           States::NONE),
-    (Call::DoStep,                    "fmi2DoStep",                   States::of(&[C]),                       States::NONE),
-    (Call::CancelStep,                "fmi2CancelStep",               States::of(&[P]),                       States::NONE),
+    (Call::SetRealInputDerivatives,   "fmi2SetRealInputDerivatives",  States::of(&[Instantiated, InitializationMode, StepComplete]),                 States::NONE),
+    (Call::GetRealOutputDerivatives,  "fmi2GetRealOutputDerivatives", States::of(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]),           States::NONE),
+    (Call::DoStep,                    "fmi2DoStep",                   States::of(&[StepComplete]),                       States::NONE),
+    (Call::CancelStep,                "fmi2CancelStep",               States::of(&[StepInProgress]),                       States::NONE),
     (Call::GetStatus,                 "fmi2GetStatus",                States::of(STEP_STATUS),                States::NONE),
     (Call::GetRealStatus,             "fmi2GetRealStatus",            States::of(STEP_STATUS),                States::NONE),
     (Call::GetIntegerStatus,          "fmi2GetIntegerStatus",         States::of(STEP_STATUS),                States::NONE),
     (Call::GetBooleanStatus,          "fmi2GetBooleanStatus",         States::of(STEP_STATUS),                States::NONE),
     (Call::GetStringStatus,           "fmi2GetStringStatus",          States::of(STEP_STATUS),                States::NONE),
     (Call::EnterEventMode,            "fmi2EnterEventMode",           States::NONE,                           States::of(ME_RUNNING)),
-    (Call::NewDiscreteStates,         "fmi2NewDiscreteStates",        States::NONE,                           States::of(&[V])),
-    (Call::EnterContinuousTimeMode,   "fmi2EnterContinuousTimeMode",  States::NONE,                           States::of(&[V])),
-    (Call::CompletedIntegratorStep,   "fmi2CompletedIntegratorStep",  States::NONE,                           States::of(&[K])),
+    (Call::NewDiscreteStates,         "fmi2NewDiscreteStates",        States::NONE,                           States::of(&[EventMode])),
+    (Call::EnterContinuousTimeMode,   "fmi2EnterContinuousTimeMode",  States::NONE,                           States::of(&[EventMode])),
+    (Call::CompletedIntegratorStep,   "fmi2CompletedIntegratorStep",  States::NONE,                           States::of(&[ContinuousTimeMode])),
     (Call::SetTime,                   "fmi2SetTime",                  States::NONE,                           States::of(ME_RUNNING)),
-    (Call::SetContinuousStates,       "fmi2SetContinuousStates",      States::NONE,                           States::of(&[K])),
+    (Call::SetContinuousStates,       "fmi2SetContinuousStates",      States::NONE,                           States::of(&[ContinuousTimeMode])),
     (Call::GetEventIndicators,        "fmi2GetEventIndicators",       States::NONE,                           States::of(ME_READABLE)),
     (Call::GetContinuousStates,       "fmi2GetContinuousStates",      States::NONE,                           States::of(ME_READABLE)),
     (Call::GetDerivatives,            "fmi2GetDerivatives",           States::NONE,                           States::of(ME_READABLE)),
-    (Call::GetNominalsOfContinuousStates, "fmi2GetNominalsOfContinuousStates", States::NONE,                  States::of(&[I, V, K, T, E])),
+    (Call::GetNominalsOfContinuousStates, "fmi2GetNominalsOfContinuousStates", States::NONE,                  States::of(&[Instantiated, EventMode, ContinuousTimeMode, Terminated, Error])),
 ];
 
 impl Call {

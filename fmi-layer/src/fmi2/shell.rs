@@ -21,74 +21,14 @@ use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
 
-/// The C types of the FMI 2.0 headers (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`), with
-/// the names of the headers. They are not taken from `fmi-sys` at run time: a normal
-/// dependency on `fmi-sys` would link its `#[no_mangle] callback_log` into the cdylib and
-/// export it. Instead the tests check at compile time that these types are exactly those of
-/// `fmi-sys` (a dev-dependency), and `export_fmi2!` checks every function against the
-/// `fmi-sys` function types in the test build of the crate that expands it.
-#[allow(non_camel_case_types, non_snake_case)]
-pub mod sys {
-    use std::ffi::{c_char, c_int, c_uint, c_void};
-
-    pub type fmi2Component = *mut c_void;
-    pub type fmi2ComponentEnvironment = *mut c_void;
-    pub type fmi2FMUstate = *mut c_void;
-    pub type fmi2ValueReference = c_uint;
-    pub type fmi2Real = f64;
-    pub type fmi2Integer = c_int;
-    pub type fmi2Boolean = c_int;
-    pub type fmi2Char = c_char;
-    pub type fmi2String = *const fmi2Char;
-    pub type fmi2Byte = c_char;
-    pub type fmi2Status = c_uint;
-    pub type fmi2Type = c_uint;
-    pub type fmi2StatusKind = c_uint;
-    pub type fmi2CallbackLogger = Option<
-        unsafe extern "C" fn(
-            componentEnvironment: fmi2ComponentEnvironment,
-            instanceName: fmi2String,
-            status: fmi2Status,
-            category: fmi2String,
-            message: fmi2String,
-            ...
-        ),
-    >;
-    pub type fmi2CallbackAllocateMemory =
-        Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
-    pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
-    pub type fmi2StepFinished = Option<
-        unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status),
-    >;
-
-    /// `fmi2EventInfo`.
-    #[repr(C)]
-    #[derive(Debug, Copy, Clone, Default)]
-    pub struct fmi2EventInfo {
-        pub newDiscreteStatesNeeded: fmi2Boolean,
-        pub terminateSimulation: fmi2Boolean,
-        pub nominalsOfContinuousStatesChanged: fmi2Boolean,
-        pub valuesOfContinuousStatesChanged: fmi2Boolean,
-        pub nextEventTimeDefined: fmi2Boolean,
-        pub nextEventTime: fmi2Real,
-    }
-
-    /// `fmi2CallbackFunctions`.
-    #[repr(C)]
-    #[derive(Debug, Copy, Clone)]
-    pub struct fmi2CallbackFunctions {
-        pub logger: fmi2CallbackLogger,
-        pub allocateMemory: fmi2CallbackAllocateMemory,
-        pub freeMemory: fmi2CallbackFreeMemory,
-        pub stepFinished: fmi2StepFinished,
-        pub componentEnvironment: fmi2ComponentEnvironment,
-    }
-}
+/// The C types of the FMI 2.0 headers, under the name the macro uses.
+pub use super::c_types as sys;
 
 use super::instance::EventInfo;
-use super::logging::LogSink;
-use super::model::Model;
-use super::{FmuStateHandle, Instance, Status};
+use super::{FmuStateHandle, Instance};
+use crate::logging::LogSink;
+use crate::model::Model;
+use crate::status::Status;
 
 /// `fmi2GetTypesPlatform`.
 pub const TYPES_PLATFORM: &CStr = c"default";
@@ -406,13 +346,13 @@ macro_rules! export_fmi2 {
         /// FMI 2.0 `fmi2GetTypesPlatform`.
         #[no_mangle]
         pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
-            $crate::fmi::shell::TYPES_PLATFORM.as_ptr()
+            $crate::fmi2::shell::TYPES_PLATFORM.as_ptr()
         }
 
         /// FMI 2.0 `fmi2GetVersion`.
         #[no_mangle]
         pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
-            $crate::fmi::shell::VERSION.as_ptr()
+            $crate::fmi2::shell::VERSION.as_ptr()
         }
 
         /// FMI 2.0 `fmi2SetDebugLogging`.
@@ -420,15 +360,15 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetDebugLogging(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            logging_on: $crate::fmi::shell::sys::fmi2Boolean,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            logging_on: $crate::fmi2::shell::sys::fmi2Boolean,
             n_categories: usize,
-            categories: *const $crate::fmi::shell::sys::fmi2String,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            categories: *const $crate::fmi2::shell::sys::fmi2String,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: the master passes a component of this library and valid arrays.
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetDebugLogging", |i| {
-                    let list = $crate::fmi::shell::c_str_list(categories, n_categories);
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetDebugLogging", |i| {
+                    let list = $crate::fmi2::shell::c_str_list(categories, n_categories);
                     let names: Option<Vec<Option<&str>>> = list
                         .as_ref()
                         .map(|l| l.iter().map(|s| s.as_deref()).collect());
@@ -442,17 +382,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Instantiate(
-            instance_name: $crate::fmi::shell::sys::fmi2String,
-            fmu_type: $crate::fmi::shell::sys::fmi2Type,
-            fmu_guid: $crate::fmi::shell::sys::fmi2String,
-            _fmu_resource_location: $crate::fmi::shell::sys::fmi2String,
-            functions: *const $crate::fmi::shell::sys::fmi2CallbackFunctions,
-            _visible: $crate::fmi::shell::sys::fmi2Boolean,
-            logging_on: $crate::fmi::shell::sys::fmi2Boolean,
-        ) -> $crate::fmi::shell::sys::fmi2Component {
+            instance_name: $crate::fmi2::shell::sys::fmi2String,
+            fmu_type: $crate::fmi2::shell::sys::fmi2Type,
+            fmu_guid: $crate::fmi2::shell::sys::fmi2String,
+            _fmu_resource_location: $crate::fmi2::shell::sys::fmi2String,
+            functions: *const $crate::fmi2::shell::sys::fmi2CallbackFunctions,
+            _visible: $crate::fmi2::shell::sys::fmi2Boolean,
+            logging_on: $crate::fmi2::shell::sys::fmi2Boolean,
+        ) -> $crate::fmi2::shell::sys::fmi2Component {
             // SAFETY: the master passes C strings and callback functions as the standard says.
             unsafe {
-                $crate::fmi::shell::instantiate::<$model>(
+                $crate::fmi2::shell::instantiate::<$model>(
                     instance_name,
                     fmu_type,
                     fmu_guid,
@@ -466,9 +406,9 @@ macro_rules! export_fmi2 {
         /// # Safety
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2FreeInstance(c: $crate::fmi::shell::sys::fmi2Component) {
+        pub unsafe extern "C" fn fmi2FreeInstance(c: $crate::fmi2::shell::sys::fmi2Component) {
             // SAFETY: a component of this library, not used after this call (master).
-            unsafe { $crate::fmi::shell::free_instance::<$model>(c) }
+            unsafe { $crate::fmi2::shell::free_instance::<$model>(c) }
         }
 
         /// FMI 2.0 `fmi2SetupExperiment`.
@@ -476,16 +416,16 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetupExperiment(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            tolerance_defined: $crate::fmi::shell::sys::fmi2Boolean,
-            tolerance: $crate::fmi::shell::sys::fmi2Real,
-            start_time: $crate::fmi::shell::sys::fmi2Real,
-            stop_time_defined: $crate::fmi::shell::sys::fmi2Boolean,
-            stop_time: $crate::fmi::shell::sys::fmi2Real,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            tolerance_defined: $crate::fmi2::shell::sys::fmi2Boolean,
+            tolerance: $crate::fmi2::shell::sys::fmi2Real,
+            start_time: $crate::fmi2::shell::sys::fmi2Real,
+            stop_time_defined: $crate::fmi2::shell::sys::fmi2Boolean,
+            stop_time: $crate::fmi2::shell::sys::fmi2Real,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetupExperiment", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetupExperiment", |i| {
                     i.setup_experiment(
                         tolerance_defined != 0,
                         tolerance,
@@ -502,11 +442,11 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2EnterInitializationMode(
-            c: $crate::fmi::shell::sys::fmi2Component,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2EnterInitializationMode", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2EnterInitializationMode", |i| {
                     i.enter_initialization_mode()
                 })
             }
@@ -517,11 +457,11 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2ExitInitializationMode(
-            c: $crate::fmi::shell::sys::fmi2Component,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2ExitInitializationMode", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2ExitInitializationMode", |i| {
                     i.exit_initialization_mode()
                 })
             }
@@ -532,10 +472,10 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Terminate(
-            c: $crate::fmi::shell::sys::fmi2Component,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
-            unsafe { $crate::fmi::shell::with::<$model>(c, "fmi2Terminate", |i| i.terminate()) }
+            unsafe { $crate::fmi2::shell::with::<$model>(c, "fmi2Terminate", |i| i.terminate()) }
         }
 
         /// FMI 2.0 `fmi2Reset`.
@@ -543,10 +483,10 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Reset(
-            c: $crate::fmi::shell::sys::fmi2Component,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
-            unsafe { $crate::fmi::shell::with::<$model>(c, "fmi2Reset", |i| i.reset()) }
+            unsafe { $crate::fmi2::shell::with::<$model>(c, "fmi2Reset", |i| i.reset()) }
         }
 
         /// FMI 2.0 `fmi2GetReal`.
@@ -554,17 +494,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetReal(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            value: *mut $crate::fmi::shell::sys::fmi2Real,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            value: *mut $crate::fmi2::shell::sys::fmi2Real,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr and value have nvr elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetReal", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetReal", |i| {
                     let (vr, value) = (
-                        $crate::fmi::shell::slice(vr, nvr),
-                        $crate::fmi::shell::slice_mut(value, nvr),
+                        $crate::fmi2::shell::slice(vr, nvr),
+                        $crate::fmi2::shell::slice_mut(value, nvr),
                     );
                     i.get_real(vr, value)
                 })
@@ -576,17 +516,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetInteger(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            value: *mut $crate::fmi::shell::sys::fmi2Integer,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            value: *mut $crate::fmi2::shell::sys::fmi2Integer,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr and value have nvr elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetInteger", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetInteger", |i| {
                     let (vr, value) = (
-                        $crate::fmi::shell::slice(vr, nvr),
-                        $crate::fmi::shell::slice_mut(value, nvr),
+                        $crate::fmi2::shell::slice(vr, nvr),
+                        $crate::fmi2::shell::slice_mut(value, nvr),
                     );
                     i.get_integer(vr, value)
                 })
@@ -598,17 +538,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetBoolean(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            value: *mut $crate::fmi::shell::sys::fmi2Boolean,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            value: *mut $crate::fmi2::shell::sys::fmi2Boolean,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr and value have nvr elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetBoolean", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetBoolean", |i| {
                     let (vr, value) = (
-                        $crate::fmi::shell::slice(vr, nvr),
-                        $crate::fmi::shell::slice_mut(value, nvr),
+                        $crate::fmi2::shell::slice(vr, nvr),
+                        $crate::fmi2::shell::slice_mut(value, nvr),
                     );
                     i.get_boolean(vr, value)
                 })
@@ -620,15 +560,15 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetString(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            value: *mut $crate::fmi::shell::sys::fmi2String,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            value: *mut $crate::fmi2::shell::sys::fmi2String,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr has nvr elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetString", |i| {
-                    let vr = $crate::fmi::shell::slice(vr, nvr);
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetString", |i| {
+                    let vr = $crate::fmi2::shell::slice(vr, nvr);
                     i.get_string(vr, nvr == 0 || !value.is_null())
                 })
             }
@@ -639,17 +579,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetReal(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            value: *const $crate::fmi::shell::sys::fmi2Real,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            value: *const $crate::fmi2::shell::sys::fmi2Real,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr and value have nvr elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetReal", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetReal", |i| {
                     let (vr, value) = (
-                        $crate::fmi::shell::slice(vr, nvr),
-                        $crate::fmi::shell::slice(value, nvr),
+                        $crate::fmi2::shell::slice(vr, nvr),
+                        $crate::fmi2::shell::slice(value, nvr),
                     );
                     i.set_real(vr, value)
                 })
@@ -661,17 +601,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetInteger(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            value: *const $crate::fmi::shell::sys::fmi2Integer,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            value: *const $crate::fmi2::shell::sys::fmi2Integer,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr and value have nvr elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetInteger", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetInteger", |i| {
                     let (vr, value) = (
-                        $crate::fmi::shell::slice(vr, nvr),
-                        $crate::fmi::shell::slice(value, nvr),
+                        $crate::fmi2::shell::slice(vr, nvr),
+                        $crate::fmi2::shell::slice(value, nvr),
                     );
                     i.set_integer(vr, value)
                 })
@@ -683,17 +623,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetBoolean(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            value: *const $crate::fmi::shell::sys::fmi2Boolean,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            value: *const $crate::fmi2::shell::sys::fmi2Boolean,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr and value have nvr elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetBoolean", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetBoolean", |i| {
                     let (vr, value) = (
-                        $crate::fmi::shell::slice(vr, nvr),
-                        $crate::fmi::shell::slice(value, nvr),
+                        $crate::fmi2::shell::slice(vr, nvr),
+                        $crate::fmi2::shell::slice(value, nvr),
                     );
                     i.set_boolean(vr, value)
                 })
@@ -705,15 +645,15 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetString(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            value: *const $crate::fmi::shell::sys::fmi2String,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            value: *const $crate::fmi2::shell::sys::fmi2String,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr has nvr elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetString", |i| {
-                    let vr = $crate::fmi::shell::slice(vr, nvr);
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetString", |i| {
+                    let vr = $crate::fmi2::shell::slice(vr, nvr);
                     i.set_string(vr, nvr == 0 || !value.is_null())
                 })
             }
@@ -724,16 +664,16 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetFMUstate(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            state: *mut $crate::fmi::shell::sys::fmi2FMUstate,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            state: *mut $crate::fmi2::shell::sys::fmi2FMUstate,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; `state` is NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetFMUstate", |i| {
-                    let mut handle = state.as_ref().map(|s| $crate::fmi::shell::handle_of(*s));
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetFMUstate", |i| {
+                    let mut handle = state.as_ref().map(|s| $crate::fmi2::shell::handle_of(*s));
                     let status = i.get_fmu_state(handle.as_mut());
                     if let (Some(s), Some(h)) = (state.as_mut(), handle) {
-                        *s = $crate::fmi::shell::state_of(h);
+                        *s = $crate::fmi2::shell::state_of(h);
                     }
                     status
                 })
@@ -745,13 +685,13 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetFMUstate(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            state: $crate::fmi::shell::sys::fmi2FMUstate,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            state: $crate::fmi2::shell::sys::fmi2FMUstate,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master); `state` is only a handle.
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetFMUstate", |i| {
-                    i.set_fmu_state($crate::fmi::shell::handle_of(state))
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetFMUstate", |i| {
+                    i.set_fmu_state($crate::fmi2::shell::handle_of(state))
                 })
             }
         }
@@ -761,16 +701,16 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2FreeFMUstate(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            state: *mut $crate::fmi::shell::sys::fmi2FMUstate,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            state: *mut $crate::fmi2::shell::sys::fmi2FMUstate,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; `state` is NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2FreeFMUstate", |i| {
-                    let mut handle = state.as_ref().map(|s| $crate::fmi::shell::handle_of(*s));
+                $crate::fmi2::shell::with::<$model>(c, "fmi2FreeFMUstate", |i| {
+                    let mut handle = state.as_ref().map(|s| $crate::fmi2::shell::handle_of(*s));
                     let status = i.free_fmu_state(handle.as_mut());
                     if let (Some(s), Some(h)) = (state.as_mut(), handle) {
-                        *s = $crate::fmi::shell::state_of(h);
+                        *s = $crate::fmi2::shell::state_of(h);
                     }
                     status
                 })
@@ -782,14 +722,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            state: $crate::fmi::shell::sys::fmi2FMUstate,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            state: $crate::fmi2::shell::sys::fmi2FMUstate,
             size: *mut usize,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; `size` is NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SerializedFMUstateSize", |i| {
-                    i.serialized_fmu_state_size($crate::fmi::shell::handle_of(state), size.as_mut())
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SerializedFMUstateSize", |i| {
+                    i.serialized_fmu_state_size(
+                        $crate::fmi2::shell::handle_of(state),
+                        size.as_mut(),
+                    )
                 })
             }
         }
@@ -799,16 +742,16 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SerializeFMUstate(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            state: $crate::fmi::shell::sys::fmi2FMUstate,
-            serialized_state: *mut $crate::fmi::shell::sys::fmi2Byte,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            state: $crate::fmi2::shell::sys::fmi2FMUstate,
+            serialized_state: *mut $crate::fmi2::shell::sys::fmi2Byte,
             size: usize,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; serialized_state has `size` writable bytes.
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SerializeFMUstate", |i| {
-                    let out = $crate::fmi::shell::slice_mut(serialized_state.cast::<u8>(), size);
-                    i.serialize_fmu_state($crate::fmi::shell::handle_of(state), out)
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SerializeFMUstate", |i| {
+                    let out = $crate::fmi2::shell::slice_mut(serialized_state.cast::<u8>(), size);
+                    i.serialize_fmu_state($crate::fmi2::shell::handle_of(state), out)
                 })
             }
         }
@@ -818,20 +761,20 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            serialized_state: *const $crate::fmi::shell::sys::fmi2Byte,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            serialized_state: *const $crate::fmi2::shell::sys::fmi2Byte,
             size: usize,
-            state: *mut $crate::fmi::shell::sys::fmi2FMUstate,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            state: *mut $crate::fmi2::shell::sys::fmi2FMUstate,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; serialized_state has `size` bytes and
             // `state` is NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2DeSerializeFMUstate", |i| {
-                    let bytes = $crate::fmi::shell::slice(serialized_state.cast::<u8>(), size);
-                    let mut handle = state.as_ref().map(|s| $crate::fmi::shell::handle_of(*s));
+                $crate::fmi2::shell::with::<$model>(c, "fmi2DeSerializeFMUstate", |i| {
+                    let bytes = $crate::fmi2::shell::slice(serialized_state.cast::<u8>(), size);
+                    let mut handle = state.as_ref().map(|s| $crate::fmi2::shell::handle_of(*s));
                     let status = i.deserialize_fmu_state(bytes, handle.as_mut());
                     if let (Some(s), Some(h)) = (state.as_mut(), handle) {
-                        *s = $crate::fmi::shell::state_of(h);
+                        *s = $crate::fmi2::shell::state_of(h);
                     }
                     status
                 })
@@ -843,17 +786,17 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            _v_unknown_ref: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            _v_unknown_ref: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             _n_unknown: usize,
-            _v_known_ref: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            _v_known_ref: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             _n_known: usize,
-            _dv_known: *const $crate::fmi::shell::sys::fmi2Real,
-            _dv_unknown: *mut $crate::fmi::shell::sys::fmi2Real,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            _dv_known: *const $crate::fmi2::shell::sys::fmi2Real,
+            _dv_unknown: *mut $crate::fmi2::shell::sys::fmi2Real,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master); the arrays are not touched.
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetDirectionalDerivative", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetDirectionalDerivative", |i| {
                     i.get_directional_derivative()
                 })
             }
@@ -864,20 +807,20 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            order: *const $crate::fmi::shell::sys::fmi2Integer,
-            value: *const $crate::fmi::shell::sys::fmi2Real,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            order: *const $crate::fmi2::shell::sys::fmi2Integer,
+            value: *const $crate::fmi2::shell::sys::fmi2Real,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr, order and value have nvr elements
             // (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetRealInputDerivatives", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetRealInputDerivatives", |i| {
                     let (vr, order, value) = (
-                        $crate::fmi::shell::slice(vr, nvr),
-                        $crate::fmi::shell::slice(order, nvr),
-                        $crate::fmi::shell::slice(value, nvr),
+                        $crate::fmi2::shell::slice(vr, nvr),
+                        $crate::fmi2::shell::slice(order, nvr),
+                        $crate::fmi2::shell::slice(value, nvr),
                     );
                     i.set_real_input_derivatives(vr, order, value)
                 })
@@ -889,20 +832,20 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            vr: *const $crate::fmi::shell::sys::fmi2ValueReference,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            vr: *const $crate::fmi2::shell::sys::fmi2ValueReference,
             nvr: usize,
-            order: *const $crate::fmi::shell::sys::fmi2Integer,
-            value: *mut $crate::fmi::shell::sys::fmi2Real,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            order: *const $crate::fmi2::shell::sys::fmi2Integer,
+            value: *mut $crate::fmi2::shell::sys::fmi2Real,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; vr and order have nvr elements, value has
             // room for nvr (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetRealOutputDerivatives", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetRealOutputDerivatives", |i| {
                     let (vr, order, value) = (
-                        $crate::fmi::shell::slice(vr, nvr),
-                        $crate::fmi::shell::slice(order, nvr),
-                        $crate::fmi::shell::slice_mut(value, nvr),
+                        $crate::fmi2::shell::slice(vr, nvr),
+                        $crate::fmi2::shell::slice(order, nvr),
+                        $crate::fmi2::shell::slice_mut(value, nvr),
                     );
                     i.get_real_output_derivatives(vr, order, value)
                 })
@@ -914,14 +857,14 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2DoStep(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            current_communication_point: $crate::fmi::shell::sys::fmi2Real,
-            communication_step_size: $crate::fmi::shell::sys::fmi2Real,
-            no_set_fmu_state_prior_to_current_point: $crate::fmi::shell::sys::fmi2Boolean,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            current_communication_point: $crate::fmi2::shell::sys::fmi2Real,
+            communication_step_size: $crate::fmi2::shell::sys::fmi2Real,
+            no_set_fmu_state_prior_to_current_point: $crate::fmi2::shell::sys::fmi2Boolean,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2DoStep", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2DoStep", |i| {
                     i.do_step(
                         current_communication_point,
                         communication_step_size,
@@ -936,10 +879,10 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2CancelStep(
-            c: $crate::fmi::shell::sys::fmi2Component,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
-            unsafe { $crate::fmi::shell::with::<$model>(c, "fmi2CancelStep", |i| i.cancel_step()) }
+            unsafe { $crate::fmi2::shell::with::<$model>(c, "fmi2CancelStep", |i| i.cancel_step()) }
         }
 
         /// FMI 2.0 `fmi2GetStatus`.
@@ -947,13 +890,13 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetStatus(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            s: $crate::fmi::shell::sys::fmi2StatusKind,
-            value: *mut $crate::fmi::shell::sys::fmi2Status,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            s: $crate::fmi2::shell::sys::fmi2StatusKind,
+            value: *mut $crate::fmi2::shell::sys::fmi2Status,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master); `value` is not written.
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetStatus", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetStatus", |i| {
                     i.get_status(s, !value.is_null())
                 })
             }
@@ -964,13 +907,13 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetRealStatus(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            s: $crate::fmi::shell::sys::fmi2StatusKind,
-            value: *mut $crate::fmi::shell::sys::fmi2Real,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            s: $crate::fmi2::shell::sys::fmi2StatusKind,
+            value: *mut $crate::fmi2::shell::sys::fmi2Real,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; `value` is NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetRealStatus", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetRealStatus", |i| {
                     i.get_real_status(s, value.as_mut())
                 })
             }
@@ -981,13 +924,13 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetIntegerStatus(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            s: $crate::fmi::shell::sys::fmi2StatusKind,
-            value: *mut $crate::fmi::shell::sys::fmi2Integer,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            s: $crate::fmi2::shell::sys::fmi2StatusKind,
+            value: *mut $crate::fmi2::shell::sys::fmi2Integer,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; `value` is NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetIntegerStatus", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetIntegerStatus", |i| {
                     i.get_integer_status(s, value.as_mut())
                 })
             }
@@ -998,13 +941,13 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetBooleanStatus(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            s: $crate::fmi::shell::sys::fmi2StatusKind,
-            value: *mut $crate::fmi::shell::sys::fmi2Boolean,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            s: $crate::fmi2::shell::sys::fmi2StatusKind,
+            value: *mut $crate::fmi2::shell::sys::fmi2Boolean,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; `value` is NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetBooleanStatus", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetBooleanStatus", |i| {
                     i.get_boolean_status(s, value.as_mut())
                 })
             }
@@ -1015,13 +958,13 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetStringStatus(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            s: $crate::fmi::shell::sys::fmi2StatusKind,
-            value: *mut $crate::fmi::shell::sys::fmi2String,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            s: $crate::fmi2::shell::sys::fmi2StatusKind,
+            value: *mut $crate::fmi2::shell::sys::fmi2String,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master); `value` is not written.
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetStringStatus", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetStringStatus", |i| {
                     i.get_string_status(s, !value.is_null())
                 })
             }
@@ -1032,11 +975,11 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2EnterEventMode(
-            c: $crate::fmi::shell::sys::fmi2Component,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2EnterEventMode", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2EnterEventMode", |i| {
                     i.enter_event_mode()
                 })
             }
@@ -1047,13 +990,13 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2NewDiscreteStates(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            event_info: *mut $crate::fmi::shell::sys::fmi2EventInfo,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            event_info: *mut $crate::fmi2::shell::sys::fmi2EventInfo,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; `event_info` is NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2NewDiscreteStates", |i| {
-                    $crate::fmi::shell::new_discrete_states(i, event_info)
+                $crate::fmi2::shell::with::<$model>(c, "fmi2NewDiscreteStates", |i| {
+                    $crate::fmi2::shell::new_discrete_states(i, event_info)
                 })
             }
         }
@@ -1063,11 +1006,11 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(
-            c: $crate::fmi::shell::sys::fmi2Component,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2EnterContinuousTimeMode", |i| {
+                $crate::fmi2::shell::with::<$model>(c, "fmi2EnterContinuousTimeMode", |i| {
                     i.enter_continuous_time_mode()
                 })
             }
@@ -1078,15 +1021,15 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            no_set_fmu_state_prior_to_current_point: $crate::fmi::shell::sys::fmi2Boolean,
-            enter_event_mode: *mut $crate::fmi::shell::sys::fmi2Boolean,
-            terminate_simulation: *mut $crate::fmi::shell::sys::fmi2Boolean,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            no_set_fmu_state_prior_to_current_point: $crate::fmi2::shell::sys::fmi2Boolean,
+            enter_event_mode: *mut $crate::fmi2::shell::sys::fmi2Boolean,
+            terminate_simulation: *mut $crate::fmi2::shell::sys::fmi2Boolean,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; the flags are NULL or writable (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2CompletedIntegratorStep", |i| {
-                    $crate::fmi::shell::completed_integrator_step(
+                $crate::fmi2::shell::with::<$model>(c, "fmi2CompletedIntegratorStep", |i| {
+                    $crate::fmi2::shell::completed_integrator_step(
                         i,
                         no_set_fmu_state_prior_to_current_point,
                         enter_event_mode,
@@ -1101,11 +1044,11 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetTime(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            time: $crate::fmi::shell::sys::fmi2Real,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            time: $crate::fmi2::shell::sys::fmi2Real,
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library (master).
-            unsafe { $crate::fmi::shell::with::<$model>(c, "fmi2SetTime", |i| i.set_time(time)) }
+            unsafe { $crate::fmi2::shell::with::<$model>(c, "fmi2SetTime", |i| i.set_time(time)) }
         }
 
         /// FMI 2.0 `fmi2SetContinuousStates`.
@@ -1113,14 +1056,14 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetContinuousStates(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            x: *const $crate::fmi::shell::sys::fmi2Real,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            x: *const $crate::fmi2::shell::sys::fmi2Real,
             nx: usize,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; x has nx elements (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2SetContinuousStates", |i| {
-                    i.set_continuous_states($crate::fmi::shell::slice(x, nx))
+                $crate::fmi2::shell::with::<$model>(c, "fmi2SetContinuousStates", |i| {
+                    i.set_continuous_states($crate::fmi2::shell::slice(x, nx))
                 })
             }
         }
@@ -1130,14 +1073,14 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetDerivatives(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            derivatives: *mut $crate::fmi::shell::sys::fmi2Real,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            derivatives: *mut $crate::fmi2::shell::sys::fmi2Real,
             nx: usize,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; derivatives has room for nx (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetDerivatives", |i| {
-                    i.get_derivatives($crate::fmi::shell::slice_mut(derivatives, nx))
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetDerivatives", |i| {
+                    i.get_derivatives($crate::fmi2::shell::slice_mut(derivatives, nx))
                 })
             }
         }
@@ -1147,14 +1090,14 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetEventIndicators(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            event_indicators: *mut $crate::fmi::shell::sys::fmi2Real,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            event_indicators: *mut $crate::fmi2::shell::sys::fmi2Real,
             ni: usize,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; event_indicators has room for ni (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetEventIndicators", |i| {
-                    i.get_event_indicators($crate::fmi::shell::slice_mut(event_indicators, ni))
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetEventIndicators", |i| {
+                    i.get_event_indicators($crate::fmi2::shell::slice_mut(event_indicators, ni))
                 })
             }
         }
@@ -1164,14 +1107,14 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetContinuousStates(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            x: *mut $crate::fmi::shell::sys::fmi2Real,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            x: *mut $crate::fmi2::shell::sys::fmi2Real,
             nx: usize,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; x has room for nx (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetContinuousStates", |i| {
-                    i.get_continuous_states($crate::fmi::shell::slice_mut(x, nx))
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetContinuousStates", |i| {
+                    i.get_continuous_states($crate::fmi2::shell::slice_mut(x, nx))
                 })
             }
         }
@@ -1181,14 +1124,14 @@ macro_rules! export_fmi2 {
         /// Arguments as the FMI 2.0 standard requires.
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-            c: $crate::fmi::shell::sys::fmi2Component,
-            x_nominal: *mut $crate::fmi::shell::sys::fmi2Real,
+            c: $crate::fmi2::shell::sys::fmi2Component,
+            x_nominal: *mut $crate::fmi2::shell::sys::fmi2Real,
             nx: usize,
-        ) -> $crate::fmi::shell::sys::fmi2Status {
+        ) -> $crate::fmi2::shell::sys::fmi2Status {
             // SAFETY: a component of this library; x_nominal has room for nx (master).
             unsafe {
-                $crate::fmi::shell::with::<$model>(c, "fmi2GetNominalsOfContinuousStates", |i| {
-                    i.get_nominals_of_continuous_states($crate::fmi::shell::slice_mut(
+                $crate::fmi2::shell::with::<$model>(c, "fmi2GetNominalsOfContinuousStates", |i| {
+                    i.get_nominals_of_continuous_states($crate::fmi2::shell::slice_mut(
                         x_nominal, nx,
                     ))
                 })
@@ -1210,7 +1153,7 @@ macro_rules! export_fmi2 {
                 fmi2::fmi2Type,
                 fmi2::fmi2String,
                 fmi2::fmi2String,
-                *const $crate::fmi::shell::sys::fmi2CallbackFunctions,
+                *const $crate::fmi2::shell::sys::fmi2CallbackFunctions,
                 fmi2::fmi2Boolean,
                 fmi2::fmi2Boolean,
             ) -> fmi2::fmi2Component = fmi2Instantiate;
@@ -1247,7 +1190,7 @@ macro_rules! export_fmi2 {
             // fmi2EventInfo is the shell's own struct (checked field by field in its tests)
             let _: unsafe extern "C" fn(
                 fmi2::fmi2Component,
-                *mut $crate::fmi::shell::sys::fmi2EventInfo,
+                *mut $crate::fmi2::shell::sys::fmi2EventInfo,
             ) -> fmi2::fmi2Status = fmi2NewDiscreteStates;
             let _: fmi2::fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
             let _: fmi2::fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
@@ -1266,7 +1209,7 @@ macro_rules! export_fmi2 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi::test_model::{FallingMass, FORCE};
+    use crate::test_models::{FallingMass, FORCE};
     use std::marker::PhantomData;
     use std::mem::{align_of, offset_of, size_of};
     use std::sync::OnceLock;
@@ -1300,6 +1243,72 @@ mod tests {
             fmi2CallbackAllocateMemory,
             fmi2CallbackFreeMemory,
             fmi2StepFinished,
+            fmi2GetTypesPlatformTYPE,
+            fmi2GetVersionTYPE,
+            fmi2SetDebugLoggingTYPE,
+            fmi2FreeInstanceTYPE,
+            fmi2SetupExperimentTYPE,
+            fmi2EnterInitializationModeTYPE,
+            fmi2ExitInitializationModeTYPE,
+            fmi2TerminateTYPE,
+            fmi2GetRealTYPE,
+            fmi2GetIntegerTYPE,
+            fmi2GetBooleanTYPE,
+            fmi2DoStepTYPE,
+        );
+        // fmi2InstantiateTYPE takes a pointer to the callback struct, whose layout is
+        // compared field by field below; the rest of its signature is checked here.
+        let ours: sys::fmi2InstantiateTYPE = None;
+        let _: Option<
+            unsafe extern "C" fn(
+                sys::fmi2String,
+                sys::fmi2Type,
+                sys::fmi2String,
+                sys::fmi2String,
+                *const sys::fmi2CallbackFunctions,
+                sys::fmi2Boolean,
+                sys::fmi2Boolean,
+            ) -> sys::fmi2Component,
+        > = ours;
+        let _: fmi_sys::fmi2::fmi2InstantiateTYPE = None::<
+            unsafe extern "C" fn(
+                fmi_sys::fmi2::fmi2String,
+                fmi_sys::fmi2::fmi2Type,
+                fmi_sys::fmi2::fmi2String,
+                fmi_sys::fmi2::fmi2String,
+                *const fmi_sys::fmi2::fmi2CallbackFunctions,
+                fmi_sys::fmi2::fmi2Boolean,
+                fmi_sys::fmi2::fmi2Boolean,
+            ) -> fmi_sys::fmi2::fmi2Component,
+        >;
+        assert_eq!(
+            [
+                sys::fmi2OK,
+                sys::fmi2Warning,
+                sys::fmi2Discard,
+                sys::fmi2Error,
+                sys::fmi2Fatal,
+                sys::fmi2Pending
+            ],
+            [
+                fmi_sys::fmi2::fmi2Status_fmi2OK,
+                fmi_sys::fmi2::fmi2Status_fmi2Warning,
+                fmi_sys::fmi2::fmi2Status_fmi2Discard,
+                fmi_sys::fmi2::fmi2Status_fmi2Error,
+                fmi_sys::fmi2::fmi2Status_fmi2Fatal,
+                fmi_sys::fmi2::fmi2Status_fmi2Pending,
+            ]
+        );
+        assert_eq!(
+            [sys::fmi2ModelExchange, sys::fmi2CoSimulation],
+            [
+                fmi_sys::fmi2::fmi2Type_fmi2ModelExchange,
+                fmi_sys::fmi2::fmi2Type_fmi2CoSimulation
+            ]
+        );
+        assert_eq!(
+            [sys::fmi2True as u32, sys::fmi2False as u32],
+            [fmi_sys::fmi2::fmi2True, fmi_sys::fmi2::fmi2False]
         );
         type Theirs = fmi_sys::fmi2::fmi2CallbackFunctions;
         type Ours = sys::fmi2CallbackFunctions;
@@ -1338,11 +1347,11 @@ mod tests {
         assert_eq!(Status::Fatal.raw(), fmi_sys::fmi2::fmi2Status_fmi2Fatal);
         assert_eq!(Status::Pending.raw(), fmi_sys::fmi2::fmi2Status_fmi2Pending);
         assert_eq!(
-            crate::fmi::instance::FMI2_CO_SIMULATION,
+            crate::fmi2::instance::FMI2_CO_SIMULATION,
             fmi_sys::fmi2::fmi2Type_fmi2CoSimulation
         );
         assert_eq!(
-            crate::fmi::instance::FMI2_MODEL_EXCHANGE,
+            crate::fmi2::instance::FMI2_MODEL_EXCHANGE,
             fmi_sys::fmi2::fmi2Type_fmi2ModelExchange
         );
         // fmi2EventInfo, field by field
@@ -1545,7 +1554,7 @@ mod tests {
 
     #[test]
     fn event_info_and_step_flags_reach_the_c_structs() {
-        use crate::fmi::test_model::MeBall;
+        use crate::test_models::MeBall;
         let cb = callbacks();
         let guid = CString::new(MeBall::GUID).unwrap();
         // SAFETY: valid C strings and callbacks; c is a live component of MeBall until freed;

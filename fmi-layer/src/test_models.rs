@@ -7,9 +7,9 @@
 //! (`canInterpolateInputs`), and height and velocity have output derivatives up to order 2.
 //! [`Rigid`] is the same model without those two capabilities.
 
-use crate::fmi::model::{Model, ModelError, Values};
+use crate::model::{Model, ModelError, Values};
 use model_description::{
-    Capabilities, Causality, Deps, Initial, ModelInfo, UnitDef, VarDef, Variability,
+    Capabilities, Causality, Deps, Initial, LogCategory, ModelInfo, UnitDef, VarDef, Variability,
 };
 
 pub const MASS: u32 = 0;
@@ -115,10 +115,10 @@ pub const INFO: ModelInfo = ModelInfo {
         UnitDef::new("1", 0, 0, 0, 0, 0),
     ],
     log_categories: &[
-        ("logStatusError", ""),
-        ("logStatusWarning", ""),
-        ("logEvents", ""),
-        ("logCalls", ""),
+        (LogCategory::StatusError, ""),
+        (LogCategory::StatusWarning, ""),
+        (LogCategory::Events, ""),
+        (LogCategory::Calls, ""),
     ],
     default_start_time: 0.0,
     default_stop_time: 2.0,

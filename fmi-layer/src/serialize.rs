@@ -1,4 +1,5 @@
-//! The byte format of a serialized FMU state (`fmi2SerializeFMUstate`).
+//! The byte format of a serialized FMU state (`fmi2SerializeFMUstate`), shared by every
+//! standard: the state machine state is written as its standard's code ([`MachineState`]).
 //!
 //! All integers little-endian, floats as their IEEE-754 bits (a round trip is bit for bit):
 //!
@@ -13,7 +14,7 @@
 //! | ..     | 1    | interface (its `fmi2Type`: 0 Model Exchange, 1 Co-Simulation)|
 //! | ..     | 8×3  | time, start time, time of the last event instant             |
 //! | ..     | 9×2  | tolerance, stop time (defined flag, value)                   |
-//! | ..     | 1    | Model Exchange flags (see `Instance::sync`): bit 0 outputs   |
+//! | ..     | 1    | Model Exchange flags (see `snapshot::Pending`): bit 0 outputs|
 //! |        |      | stale, bit 1 inputs not yet handed to the model             |
 //! | ..     | 4    | number of variables, then per variable a type tag + 8 bytes  |
 //! | ..     | 4    | number of input derivatives kept for initialization, then    |
@@ -27,9 +28,9 @@
 //! A buffer that is truncated, padded, corrupted (checksum), of another format version or of
 //! another model (GUID), or that does not fit the variable table, is refused with a message.
 
-use super::instance::{InputDerivative, Snapshot};
-use super::model::{Model, Value, Values};
-use super::state::{Interface, State};
+use crate::interface::Interface;
+use crate::model::{Model, Value, Values};
+use crate::snapshot::{InputDerivative, MachineState, Pending, Snapshot};
 use model_description::{Causality, VarType, Variability};
 
 pub(crate) const MAGIC: [u8; 8] = *b"FMI2RSST";
@@ -64,7 +65,7 @@ fn put_opt(out: &mut Vec<u8>, x: Option<f64>) {
     out.extend_from_slice(&x.unwrap_or(0.0).to_bits().to_le_bytes());
 }
 
-pub(crate) fn serialize<M: Model>(s: &Snapshot<M>) -> Vec<u8> {
+pub(crate) fn serialize<M: Model, S: MachineState>(s: &Snapshot<M, S>) -> Vec<u8> {
     let mut out = Vec::with_capacity(256 + 9 * s.values.0.len());
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -72,13 +73,13 @@ pub(crate) fn serialize<M: Model>(s: &Snapshot<M>) -> Vec<u8> {
     out.extend_from_slice(&(M::GUID.len() as u32).to_le_bytes());
     out.extend_from_slice(M::GUID.as_bytes());
     out.push(s.state.code());
-    out.push(s.interface.fmu_type() as u8);
+    out.push(s.interface.code());
     out.extend_from_slice(&s.time.to_bits().to_le_bytes());
     out.extend_from_slice(&s.start_time.to_bits().to_le_bytes());
     out.extend_from_slice(&s.event_time.to_bits().to_le_bytes());
     put_opt(&mut out, s.tolerance);
     put_opt(&mut out, s.stop_time);
-    out.push(u8::from(s.stale) | u8::from(s.inputs_pending) << 1);
+    out.push(s.pending.flags());
     out.extend_from_slice(&(s.values.0.len() as u32).to_le_bytes());
     for v in &s.values.0 {
         let (tag, bits) = match *v {
@@ -159,7 +160,7 @@ impl<'a> Reader<'a> {
     }
 }
 
-pub(crate) fn deserialize<M: Model>(buf: &[u8]) -> Result<Snapshot<M>, String> {
+pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snapshot<M, S>, String> {
     if buf.len() < HEADER_LEN {
         return Err(format!(
             "truncated: {} bytes, a serialized state has a header of {HEADER_LEN} bytes",
@@ -203,16 +204,16 @@ pub(crate) fn deserialize<M: Model>(buf: &[u8]) -> Result<Snapshot<M>, String> {
         ));
     }
     let code = r.u8("state")?;
-    let state = State::from_code(code).ok_or_else(|| format!("malformed: state code {code}"))?;
-    if matches!(state, State::StepInProgress | State::Fatal) {
+    let state = S::from_code(code).ok_or_else(|| format!("malformed: state code {code}"))?;
+    if !state.can_be_saved() {
         return Err(format!(
             "malformed: a state cannot be saved in state {state}"
         ));
     }
     let code = r.u8("interface")?;
-    let interface = Interface::from_fmu_type(u32::from(code))
-        .ok_or_else(|| format!("malformed: interface code {code}"))?;
-    if !interface.states().contains(state) {
+    let interface =
+        Interface::from_code(code).ok_or_else(|| format!("malformed: interface code {code}"))?;
+    if !state.exists_for(interface) {
         return Err(format!(
             "malformed: state {state} in a state of a {interface} instance"
         ));
@@ -223,10 +224,8 @@ pub(crate) fn deserialize<M: Model>(buf: &[u8]) -> Result<Snapshot<M>, String> {
     let tolerance = r.opt("tolerance")?;
     let stop_time = r.opt("stop time")?;
     let flags = r.u8("Model Exchange flags")?;
-    if flags > 3 {
-        return Err(format!("malformed: Model Exchange flags {flags:#04x}"));
-    }
-    let (stale, inputs_pending) = (flags & 1 != 0, flags & 2 != 0);
+    let pending = Pending::from_flags(flags)
+        .ok_or_else(|| format!("malformed: Model Exchange flags {flags:#04x}"))?;
     if !time.is_finite() || !start_time.is_finite() || !event_time.is_finite() {
         return Err(format!(
             "malformed: time {time}, start time {start_time}, event time {event_time}"
@@ -279,16 +278,8 @@ pub(crate) fn deserialize<M: Model>(buf: &[u8]) -> Result<Snapshot<M>, String> {
             buf.len() - r.at
         ));
     }
-    let needs_model = matches!(
-        state,
-        State::StepComplete
-            | State::StepFailed
-            | State::StepCanceled
-            | State::Terminated
-            | State::EventMode
-            | State::ContinuousTimeMode
-    );
-    let forbids_model = matches!(state, State::Instantiated | State::InitializationMode);
+    let needs_model = state.has_model() == Some(true);
+    let forbids_model = state.has_model() == Some(false);
     if (needs_model && model.is_none()) || (forbids_model && model.is_some()) {
         return Err(format!(
             "malformed: state {state} with{} model data",
@@ -314,8 +305,7 @@ pub(crate) fn deserialize<M: Model>(buf: &[u8]) -> Result<Snapshot<M>, String> {
         time,
         start_time,
         event_time,
-        stale,
-        inputs_pending,
+        pending,
         tolerance,
         stop_time,
         input_derivatives,

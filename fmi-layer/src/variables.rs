@@ -1,0 +1,95 @@
+//! The variable table as every standard's get/set sees it: value-reference look-up, the range
+//! and type checks of a value to be set, and the words of their messages (each names the
+//! variable, its value reference, the value and what is allowed).
+
+use model_description::{Causality, Initial, VarDef, VarType};
+
+use crate::model::{Model, Value};
+
+/// The definition of `vr` in `M`'s table, which must exist and be of type `ty`.
+pub fn lookup<M: Model>(vr: u32, ty: VarType) -> Result<&'static VarDef, String> {
+    let def = M::VARIABLES.get(vr as usize).ok_or_else(|| {
+        format!(
+            "value reference {vr} does not exist (this FMU has value references 0 to {})",
+            M::VARIABLES.len().saturating_sub(1)
+        )
+    })?;
+    if def.ty != ty {
+        return Err(format!(
+            "{} (vr {vr}) is a {:?} variable, not a {ty:?} one",
+            def.name, def.ty
+        ));
+    }
+    Ok(def)
+}
+
+/// " unit" for messages ("" without a unit).
+pub fn unit_of(def: &VarDef) -> String {
+    def.unit.map(|u| format!(" {u}")).unwrap_or_default()
+}
+
+/// "[min, max] unit" for messages.
+pub fn range_of(def: &VarDef) -> String {
+    let lo = def.min.map_or("-inf".to_string(), |m| m.to_string());
+    let hi = def.max.map_or("+inf".to_string(), |m| m.to_string());
+    format!("[{lo}, {hi}]{}", unit_of(def))
+}
+
+/// Variables the model computes (read from the probe model before initialization ends).
+pub fn is_calculated(def: &VarDef) -> bool {
+    matches!(
+        def.causality,
+        Causality::CalculatedParameter | Causality::Output | Causality::Local
+    ) || def.initial == Some(Initial::Calculated)
+}
+
+/// A Real to be set: finite and within `[min, max]`.
+pub fn check_real(def: &VarDef, x: f64) -> Result<Value, String> {
+    if !x.is_finite() {
+        return Err(format!(
+            "{} (vr {}) = {x} is not a finite number (allowed: {})",
+            def.name,
+            def.vr,
+            range_of(def)
+        ));
+    }
+    if def.min.is_some_and(|m| x < m) || def.max.is_some_and(|m| x > m) {
+        return Err(format!(
+            "{} (vr {}) = {x}{} is outside its range {}",
+            def.name,
+            def.vr,
+            unit_of(def),
+            range_of(def)
+        ));
+    }
+    Ok(Value::Real(x))
+}
+
+/// An Integer to be set: within `[min, max]`.
+pub fn check_integer(def: &VarDef, i: i32) -> Result<Value, String> {
+    let x = f64::from(i);
+    if def.min.is_some_and(|m| x < m) || def.max.is_some_and(|m| x > m) {
+        return Err(format!(
+            "{} (vr {}) = {i} is outside its range {}",
+            def.name,
+            def.vr,
+            range_of(def)
+        ));
+    }
+    Ok(Value::Integer(i))
+}
+
+/// A Boolean from C: any non-zero value is true.
+pub fn check_boolean(_: &VarDef, b: i32) -> Result<Value, String> {
+    Ok(Value::Boolean(b != 0))
+}
+
+/// A list of values for a log line, cut after 16 elements.
+pub fn list<T: std::fmt::Debug>(xs: &[T]) -> String {
+    const MAX: usize = 16;
+    if xs.len() <= MAX {
+        format!("{xs:?}")
+    } else {
+        format!("{:?} and {} more", &xs[..MAX], xs.len() - MAX)
+    }
+}
