@@ -3,15 +3,17 @@
 //! `fmi2DoStep` over the default experiment, and read the results.
 //!
 //! This is an importer: calling C functions through pointers from a loaded library is
-//! `unsafe`, and all of it is in this file, each block with its SAFETY argument. The function
-//! pointer types are fmi-sys's FMI 2.0 bindings (`fmi_sys::fmi2`), checked against the
-//! standard's headers.
+//! `unsafe`, and all of it is in this file, each block with its SAFETY argument. The C types
+//! and function pointer types are the layer's (`fmi_layer::fmi2::c_types`, checked against
+//! the standard's headers through fmi-sys in the layer's tests); the logger is the C function
+//! of `c/logger.c` (FMI 2.0's logger is variadic).
 
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use fmi_sys::fmi2 as fmi;
+use fmi_layer::fmi2::c_types as fmi;
+use libloading::Library;
 use model_description::{Causality, VarDef, VarType};
 use tramcar_brake::generated::{self, vr};
 use tramcar_brake::variables::{MODEL_INFO, VARIABLES};
@@ -23,25 +25,143 @@ extern "C" {
     fn free(obj: *mut c_void);
 }
 
-/// Prints the FMU's log messages (forwarded by fmi-sys's C logger shim to the `log` crate).
-struct StderrLogger;
-
-impl log::Log for StderrLogger {
-    fn enabled(&self, _: &log::Metadata) -> bool {
-        true
-    }
-    fn log(&self, record: &log::Record) {
-        eprintln!(
-            "  [{}] {}: {}",
-            record.target(),
-            record.level(),
-            record.args()
-        );
-    }
-    fn flush(&self) {}
+extern "C" {
+    // c/logger.c: prints each message to stderr (variadic, as fmi2CallbackLogger is).
+    fn fmu_packager_logger(
+        environment: fmi::fmi2ComponentEnvironment,
+        instance_name: fmi::fmi2String,
+        status: fmi::fmi2Status,
+        category: fmi::fmi2String,
+        message: fmi::fmi2String,
+        ...
+    );
 }
 
-static LOGGER: StderrLogger = StderrLogger;
+/// The FMI 2.0 functions the scenario calls, loaded from the binary (the library stays
+/// loaded as long as the binding lives).
+struct Binding {
+    _library: Library,
+    get_version: unsafe extern "C" fn() -> *const c_char,
+    get_types_platform: unsafe extern "C" fn() -> *const c_char,
+    instantiate: fmi_fn::Instantiate,
+    free_instance: unsafe extern "C" fn(fmi::fmi2Component),
+    set_debug_logging: fmi_fn::SetDebugLogging,
+    setup_experiment: fmi_fn::SetupExperiment,
+    enter_initialization_mode: fmi_fn::ModeSwitch,
+    exit_initialization_mode: fmi_fn::ModeSwitch,
+    terminate: fmi_fn::ModeSwitch,
+    do_step: fmi_fn::DoStep,
+    get_real: fmi_fn::Get<fmi::fmi2Real>,
+    get_integer: fmi_fn::Get<fmi::fmi2Integer>,
+    get_boolean: fmi_fn::Get<fmi::fmi2Boolean>,
+}
+
+/// The function types of `fmi::fmi2*TYPE` without their `Option` (a loaded symbol exists).
+mod fmi_fn {
+    use super::fmi::*;
+    pub type Instantiate = unsafe extern "C" fn(
+        fmi2String,
+        fmi2Type,
+        fmi2String,
+        fmi2String,
+        *const fmi2CallbackFunctions,
+        fmi2Boolean,
+        fmi2Boolean,
+    ) -> fmi2Component;
+    pub type SetDebugLogging =
+        unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status;
+    pub type SetupExperiment = unsafe extern "C" fn(
+        fmi2Component,
+        fmi2Boolean,
+        fmi2Real,
+        fmi2Real,
+        fmi2Boolean,
+        fmi2Real,
+    ) -> fmi2Status;
+    pub type ModeSwitch = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+    pub type DoStep =
+        unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
+    pub type Get<T> =
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut T) -> fmi2Status;
+
+    // Each is the matching `fmi2*TYPE` of the layer (checked at compile time).
+    const _: () = {
+        let _: fmi2InstantiateTYPE = None::<Instantiate>;
+        let _: fmi2SetDebugLoggingTYPE = None::<SetDebugLogging>;
+        let _: fmi2SetupExperimentTYPE = None::<SetupExperiment>;
+        let _: fmi2EnterInitializationModeTYPE = None::<ModeSwitch>;
+        let _: fmi2ExitInitializationModeTYPE = None::<ModeSwitch>;
+        let _: fmi2TerminateTYPE = None::<ModeSwitch>;
+        let _: fmi2DoStepTYPE = None::<DoStep>;
+        let _: fmi2GetRealTYPE = None::<Get<fmi2Real>>;
+        let _: fmi2GetIntegerTYPE = None::<Get<fmi2Integer>>;
+        let _: fmi2GetBooleanTYPE = None::<Get<fmi2Boolean>>;
+        let _: fmi2FreeInstanceTYPE = None::<unsafe extern "C" fn(fmi2Component)>;
+        let _: fmi2GetVersionTYPE = None::<unsafe extern "C" fn() -> *const std::ffi::c_char>;
+    };
+}
+
+impl Binding {
+    /// Load `binary` and every function the scenario needs; a missing one is an error that
+    /// names all that are missing.
+    fn load(binary: &Path) -> Result<Binding, String> {
+        // SAFETY: loading runs the library's initializers; it is our own cdylib, built just
+        // now, whose Rust code has no load-time side effects.
+        let library = unsafe { Library::new(binary) }
+            .map_err(|e| format!("cannot load {}: {e}", binary.display()))?;
+        let mut missing = Vec::new();
+        macro_rules! symbol {
+            ($name:literal) => {
+                // SAFETY: the symbol, if present, is the FMI 2.0 function of that name, whose
+                // type is the one of the field it is stored in (fmi2FunctionTypes.h).
+                match unsafe { library.get(concat!($name, "\0").as_bytes()) } {
+                    Ok(f) => Some(*f),
+                    Err(_) => {
+                        missing.push($name);
+                        None
+                    }
+                }
+            };
+        }
+        let get_version = symbol!("fmi2GetVersion");
+        let get_types_platform = symbol!("fmi2GetTypesPlatform");
+        let instantiate = symbol!("fmi2Instantiate");
+        let free_instance = symbol!("fmi2FreeInstance");
+        let set_debug_logging = symbol!("fmi2SetDebugLogging");
+        let setup_experiment = symbol!("fmi2SetupExperiment");
+        let enter_initialization_mode = symbol!("fmi2EnterInitializationMode");
+        let exit_initialization_mode = symbol!("fmi2ExitInitializationMode");
+        let terminate = symbol!("fmi2Terminate");
+        let do_step = symbol!("fmi2DoStep");
+        let get_real = symbol!("fmi2GetReal");
+        let get_integer = symbol!("fmi2GetInteger");
+        let get_boolean = symbol!("fmi2GetBoolean");
+        if !missing.is_empty() {
+            return Err(format!(
+                "{} does not export {}",
+                binary.display(),
+                missing.join(", ")
+            ));
+        }
+        let all = "checked above: no symbol is missing";
+        Ok(Binding {
+            get_version: get_version.expect(all),
+            get_types_platform: get_types_platform.expect(all),
+            instantiate: instantiate.expect(all),
+            free_instance: free_instance.expect(all),
+            set_debug_logging: set_debug_logging.expect(all),
+            setup_experiment: setup_experiment.expect(all),
+            enter_initialization_mode: enter_initialization_mode.expect(all),
+            exit_initialization_mode: exit_initialization_mode.expect(all),
+            terminate: terminate.expect(all),
+            do_step: do_step.expect(all),
+            get_real: get_real.expect(all),
+            get_integer: get_integer.expect(all),
+            get_boolean: get_boolean.expect(all),
+            _library: library,
+        })
+    }
+}
 
 /// Every output at every communication point of a run (Booleans as 0 and 1).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -98,12 +218,12 @@ pub struct ScenarioResult {
 
 fn status_name(s: fmi::fmi2Status) -> &'static str {
     match s {
-        fmi::fmi2Status_fmi2OK => "fmi2OK",
-        fmi::fmi2Status_fmi2Warning => "fmi2Warning",
-        fmi::fmi2Status_fmi2Discard => "fmi2Discard",
-        fmi::fmi2Status_fmi2Error => "fmi2Error",
-        fmi::fmi2Status_fmi2Fatal => "fmi2Fatal",
-        fmi::fmi2Status_fmi2Pending => "fmi2Pending",
+        fmi::fmi2OK => "fmi2OK",
+        fmi::fmi2Warning => "fmi2Warning",
+        fmi::fmi2Discard => "fmi2Discard",
+        fmi::fmi2Error => "fmi2Error",
+        fmi::fmi2Fatal => "fmi2Fatal",
+        fmi::fmi2Pending => "fmi2Pending",
         _ => "an unknown status",
     }
 }
@@ -111,7 +231,7 @@ fn status_name(s: fmi::fmi2Status) -> &'static str {
 /// OK and Warning pass; anything else is an error naming the call.
 fn check(call: &str, s: fmi::fmi2Status) -> Result<(), String> {
     match s {
-        fmi::fmi2Status_fmi2OK | fmi::fmi2Status_fmi2Warning => Ok(()),
+        fmi::fmi2OK | fmi::fmi2Warning => Ok(()),
         other => Err(format!("{call} returned {}", status_name(other))),
     }
 }
@@ -131,7 +251,7 @@ fn file_uri(path: &Path) -> String {
 
 /// An instance of the FMU, freed when dropped.
 struct Instance<'a> {
-    lib: &'a fmi::Fmi2Binding,
+    lib: &'a Binding,
     c: fmi::fmi2Component,
     // Handed to fmi2Instantiate: the FMU may keep the pointer for the instance's life, so it
     // lives (boxed, at a fixed address) as long as the instance.
@@ -142,7 +262,7 @@ impl Drop for Instance<'_> {
     fn drop(&mut self) {
         // SAFETY: `c` came from this library's fmi2Instantiate, is non-null, and is freed
         // exactly once, here.
-        unsafe { self.lib.fmi2FreeInstance(self.c) }
+        unsafe { (self.lib.free_instance)(self.c) }
     }
 }
 
@@ -150,30 +270,24 @@ impl Instance<'_> {
     fn get_reals(&self, vrs: &[u32]) -> Result<Vec<f64>, String> {
         let mut values = vec![0.0; vrs.len()];
         // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
-        let s = unsafe {
-            self.lib
-                .fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
+        let s =
+            unsafe { (self.lib.get_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
         check("fmi2GetReal", s)?;
         Ok(values)
     }
     fn get_integers(&self, vrs: &[u32]) -> Result<Vec<i32>, String> {
         let mut values = vec![0; vrs.len()];
         // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
-        let s = unsafe {
-            self.lib
-                .fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
+        let s =
+            unsafe { (self.lib.get_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
         check("fmi2GetInteger", s)?;
         Ok(values)
     }
     fn get_booleans(&self, vrs: &[u32]) -> Result<Vec<bool>, String> {
         let mut values: Vec<fmi::fmi2Boolean> = vec![0; vrs.len()];
         // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
-        let s = unsafe {
-            self.lib
-                .fmi2GetBoolean(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
+        let s =
+            unsafe { (self.lib.get_boolean)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
         check("fmi2GetBoolean", s)?;
         Ok(values.into_iter().map(|b| b != 0).collect())
     }
@@ -186,57 +300,15 @@ pub fn run_default(
     unpacked: &Path,
     logging: bool,
 ) -> Result<ScenarioResult, String> {
-    let _ = log::set_logger(&LOGGER);
-    log::set_max_level(if logging {
-        log::LevelFilter::Trace
-    } else {
-        log::LevelFilter::Warn
-    });
-
-    // SAFETY: loading runs the library's initializers; it is our own cdylib, built just now,
-    // whose Rust code has no load-time side effects.
-    let lib = unsafe { fmi::Fmi2Binding::new(binary) }
-        .map_err(|e| format!("cannot load {}: {e}", binary.display()))?;
-    let needed = [
-        ("fmi2GetVersion", lib.fmi2GetVersion.is_ok()),
-        ("fmi2GetTypesPlatform", lib.fmi2GetTypesPlatform.is_ok()),
-        ("fmi2Instantiate", lib.fmi2Instantiate.is_ok()),
-        ("fmi2FreeInstance", lib.fmi2FreeInstance.is_ok()),
-        ("fmi2SetupExperiment", lib.fmi2SetupExperiment.is_ok()),
-        (
-            "fmi2EnterInitializationMode",
-            lib.fmi2EnterInitializationMode.is_ok(),
-        ),
-        (
-            "fmi2ExitInitializationMode",
-            lib.fmi2ExitInitializationMode.is_ok(),
-        ),
-        ("fmi2DoStep", lib.fmi2DoStep.is_ok()),
-        ("fmi2GetReal", lib.fmi2GetReal.is_ok()),
-        ("fmi2GetInteger", lib.fmi2GetInteger.is_ok()),
-        ("fmi2GetBoolean", lib.fmi2GetBoolean.is_ok()),
-        ("fmi2Terminate", lib.fmi2Terminate.is_ok()),
-    ];
-    let missing: Vec<&str> = needed
-        .iter()
-        .filter(|(_, ok)| !ok)
-        .map(|(n, _)| *n)
-        .collect();
-    if !missing.is_empty() {
-        return Err(format!(
-            "{} does not export {}",
-            binary.display(),
-            missing.join(", ")
-        ));
-    }
+    let lib = Binding::load(binary)?;
 
     // SAFETY: fmi2GetVersion/fmi2GetTypesPlatform return static NUL-terminated strings.
     let (version, platform) = unsafe {
         (
-            CStr::from_ptr(lib.fmi2GetVersion())
+            CStr::from_ptr((lib.get_version)())
                 .to_string_lossy()
                 .into_owned(),
-            CStr::from_ptr(lib.fmi2GetTypesPlatform())
+            CStr::from_ptr((lib.get_types_platform)())
                 .to_string_lossy()
                 .into_owned(),
         )
@@ -248,7 +320,7 @@ pub fn run_default(
     }
 
     let callbacks = Box::new(fmi::fmi2CallbackFunctions {
-        logger: Some(fmi::logger::callback_logger_handler),
+        logger: Some(fmu_packager_logger),
         allocateMemory: Some(calloc),
         freeMemory: Some(free),
         stepFinished: None,
@@ -262,17 +334,17 @@ pub fn run_default(
     let location = CString::new(file_uri(&resources)).unwrap();
     let on = |b: bool| {
         if b {
-            fmi::fmi2True as fmi::fmi2Boolean
+            fmi::fmi2True
         } else {
-            fmi::fmi2False as fmi::fmi2Boolean
+            fmi::fmi2False
         }
     };
     // SAFETY: every pointer is a valid NUL-terminated string or the boxed callbacks, all of
     // which outlive the instance (the callbacks move into it below).
     let c = unsafe {
-        lib.fmi2Instantiate(
+        (lib.instantiate)(
             name.as_ptr(),
-            fmi::fmi2Type_fmi2CoSimulation,
+            fmi::fmi2CoSimulation,
             guid.as_ptr(),
             location.as_ptr(),
             &*callbacks,
@@ -297,7 +369,7 @@ pub fn run_default(
             .collect();
         let ptrs: Vec<*const c_char> = categories.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: `ptrs` holds `ptrs.len()` valid strings that outlive the call.
-        let s = unsafe { lib.fmi2SetDebugLogging(c, on(true), ptrs.len(), ptrs.as_ptr()) };
+        let s = unsafe { (lib.set_debug_logging)(c, on(true), ptrs.len(), ptrs.as_ptr()) };
         check("fmi2SetDebugLogging", s)?;
     }
 
@@ -310,15 +382,15 @@ pub fn run_default(
     unsafe {
         check(
             "fmi2SetupExperiment",
-            lib.fmi2SetupExperiment(c, on(true), MODEL_INFO.default_tolerance, t0, on(true), t1),
+            (lib.setup_experiment)(c, on(true), MODEL_INFO.default_tolerance, t0, on(true), t1),
         )?;
         check(
             "fmi2EnterInitializationMode",
-            lib.fmi2EnterInitializationMode(c),
+            (lib.enter_initialization_mode)(c),
         )?;
         check(
             "fmi2ExitInitializationMode",
-            lib.fmi2ExitInitializationMode(c),
+            (lib.exit_initialization_mode)(c),
         )?;
     }
 
@@ -362,8 +434,8 @@ pub fn run_default(
         let t = t0 + i as f64 * h;
         let next = t0 + (i + 1) as f64 * h;
         // SAFETY: as above.
-        let s = unsafe { lib.fmi2DoStep(c, t, next - t, on(true)) };
-        if s == fmi::fmi2Status_fmi2Discard {
+        let s = unsafe { (lib.do_step)(c, t, next - t, on(true)) };
+        if s == fmi::fmi2Discard {
             eprintln!("fmu: fmi2DoStep at t = {t} s returned fmi2Discard; the run ends there");
             break;
         }
@@ -385,7 +457,7 @@ pub fn run_default(
     ])?;
     let b = inst.get_booleans(&[vr::ARRESTED, vr::ROPE_BROKEN, vr::ROPE_EXHAUSTED])?;
     // SAFETY: as above.
-    check("fmi2Terminate", unsafe { lib.fmi2Terminate(c) })?;
+    check("fmi2Terminate", unsafe { (lib.terminate)(c) })?;
     drop(inst);
 
     Ok(ScenarioResult {
@@ -535,13 +607,13 @@ mod tests {
 
     #[test]
     fn statuses_other_than_ok_and_warning_fail() {
-        assert!(check("f", fmi::fmi2Status_fmi2OK).is_ok());
-        assert!(check("f", fmi::fmi2Status_fmi2Warning).is_ok());
+        assert!(check("f", fmi::fmi2OK).is_ok());
+        assert!(check("f", fmi::fmi2Warning).is_ok());
         assert_eq!(
-            check("f", fmi::fmi2Status_fmi2Error).unwrap_err(),
+            check("f", fmi::fmi2Error).unwrap_err(),
             "f returned fmi2Error"
         );
-        assert!(check("f", fmi::fmi2Status_fmi2Discard).is_err());
+        assert!(check("f", fmi::fmi2Discard).is_err());
     }
 
     #[test]

@@ -1,14 +1,12 @@
-//! The real table of TramcarBrake (`src/variables.rs`) through the writer: it validates, and the
-//! XML says what issue 3 asks of it.
-
-#[path = "../../src/variables.rs"]
-mod variables;
+//! The real table of TramcarBrake (`src/variables.rs`) through the modelDescription writer: it
+//! validates, and the XML says what issue 3 asks of it. (It lived in `modelDescription/tests`
+//! and read the table through a `#[path]` into this crate; here it needs none.)
 
 use model_description::schema::TypeElement;
 use model_description::{
     guid_of, model_description_xml, parse_model_description, validate_table, Causality,
 };
-use variables::{MODEL_INFO, VARIABLES};
+use tramcar_brake::variables::{MODEL_INFO, VARIABLES};
 
 #[test]
 fn the_table_validates() {
