@@ -21,9 +21,19 @@ pub struct TramcarBrake {
 /// The physics state behind each Model-Exchange state, in the table's order of the state
 /// derivatives (checked by a test).
 const ME_STATES: [usize; crate::physics::NS] = {
-    use crate::physics::arrest::*;
+    use crate::physics::state::*;
     [
-        X, V, P, DELTA, W, E_ABS, THETA, W_TRACK, W_EXT, W_DAMP, W_NEGL,
+        POSITION,
+        VELOCITY,
+        PAYOUT,
+        STRETCH,
+        PAYOUT_SPEED,
+        ABSORBER_WORK,
+        PLATE_TEMPERATURE,
+        TRACK_WORK,
+        EXTERNAL_WORK,
+        DAMPING_WORK,
+        NEGLECTED_WORK,
     ]
 };
 

@@ -657,7 +657,7 @@ fn model_exchange_indicators_are_positive_after_every_event_update() {
     assert!(a.me_event_indicators().iter().all(|&z| z >= 0.0));
     // put the car past a stop: v slightly negative while moving downhill
     let mut y = a.me_states();
-    y[arrest::V] = -1e-9;
+    y[state::VELOCITY] = -1e-9;
     a.me_set(0.5, &y).unwrap();
     assert!(a.me_event_indicators().iter().any(|&z| z < 0.0));
     let changed = a.me_event_update(&mut |_| {}).unwrap();
