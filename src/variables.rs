@@ -92,57 +92,82 @@ const BRAKING_FORCE_DEPS: &[&str] = &[
 pub const VARIABLES: &[VarDef] = &[
     // ---- parameters: tramcar and shaft
     VarDef::real_parameter(0, "tramcar.mass", "kg", 3000.0, 1.0, 1.0e6,
-        "Mass m of the runaway tramcar (car and load)"),
+        "Mass m of the runaway tramcar (car and load)")
+        .feeds("mass"),
     VarDef::real_parameter(1, "tramcar.initialVelocity", "m/s", 5.0, 0.0, 50.0,
-        "Car velocity v0 at t = 0, downhill positive; with startPosition = 0 the car hits the door at t = 0 with this velocity"),
+        "Car velocity v0 at t = 0, downhill positive; with startPosition = 0 the car hits the door at t = 0 with this velocity")
+        .feeds("initial_velocity"),
     VarDef::real_parameter(2, "tramcar.startPosition", "m", 0.0, -10000.0, 0.0,
-        "Car position at t = 0 along the incline, downhill positive, door at 0: 0 = impact at t = 0; -L = run-up over L metres above the door"),
+        "Car position at t = 0 along the incline, downhill positive, door at 0: 0 = impact at t = 0; -L = run-up over L metres above the door")
+        .feeds("start_position"),
     VarDef::real_parameter(3, "shaft.angle", "deg", 20.0, 0.0, 89.0,
-        "Inclination alpha of the shaft against the horizontal"),
+        "Inclination alpha of the shaft against the horizontal")
+        .feeds("shaft_angle_deg"),
     VarDef::real_parameter(4, "shaft.travelResistance", "1", 0.015, 0.0, 1.0,
-        "Travelling-resistance coefficient f of the car on the track (Coulomb, with stiction at rest)"),
+        "Travelling-resistance coefficient f of the car on the track (Coulomb, with stiction at rest)")
+        .feeds("travel_resistance"),
     VarDef::real_parameter(5, "shaft.gravity", "m/s2", 9.81, 0.1, 100.0,
-        "Gravitational acceleration g"),
+        "Gravitational acceleration g")
+        .feeds("gravity"),
     VarDef::real_parameter(6, "door.mass", "kg", 200.0, 0.0, 1.0e5,
-        "Mass m_d of the intercepting door; it rides with the car after the plastic impact"),
+        "Mass m_d of the intercepting door; it rides with the car after the plastic impact")
+        .feeds("door_mass"),
     // ---- parameters: energy absorbers
     VarDef::integer_parameter(7, "absorber.count", 2, 1, 100,
-        "Number N of identical energy absorbers, one braking rope each, all loaded alike"),
+        "Number N of identical energy absorbers, one braking rope each, all loaded alike")
+        .feeds("absorber_count"),
     VarDef::real_parameter(8, "absorber.rollerRadius", "m", 0.20, 0.001, 5.0,
-        "Radius r of the roller the braking rope is wound on (rope pay-out p = r * roller angle)"),
+        "Radius r of the roller the braking rope is wound on (rope pay-out p = r * roller angle)")
+        .feeds("roller_radius"),
     VarDef::real_parameter(9, "absorber.rollerInertia", "kg.m2", 3.0, 1.0e-6, 1.0e5,
-        "Moment of inertia J of one roller, including the rope wound on it"),
+        "Moment of inertia J of one roller, including the rope wound on it")
+        .feeds("roller_inertia"),
     VarDef::integer_parameter(10, "absorber.frictionSurfaces", 4, 1, 100,
-        "Number n of friction surfaces in the plate stack of one absorber"),
+        "Number n of friction surfaces in the plate stack of one absorber")
+        .feeds("friction_surfaces"),
     VarDef::real_parameter(11, "absorber.frictionCoefficient", "1", 0.30, 0.0, 2.0,
-        "Kinetic friction coefficient mu_k of the friction plates (at ambient temperature)"),
+        "Kinetic friction coefficient mu_k of the friction plates (at ambient temperature)")
+        .feeds("friction_coefficient"),
     VarDef::real_parameter(12, "absorber.staticFrictionRatio", "1", 1.2, 1.0, 10.0,
-        "Ratio mu_s/mu_k of static to kinetic friction (>= 1); break-away force = ratio * braking force"),
+        "Ratio mu_s/mu_k of static to kinetic friction (>= 1); break-away force = ratio * braking force")
+        .feeds("static_friction_ratio"),
     VarDef::real_parameter(13, "absorber.frictionRadius", "m", 0.10, 1.0e-4, 5.0,
-        "Mean friction radius r_f of the plates"),
+        "Mean friction radius r_f of the plates")
+        .feeds("friction_radius"),
     VarDef::real_parameter(14, "absorber.springPreload", "N", 23700.0, 0.0, 1.0e7,
-        "Disc-spring clamp force F_p on the plate stack of one absorber (the absorber's preload)"),
+        "Disc-spring clamp force F_p on the plate stack of one absorber (the absorber's preload)")
+        .feeds("spring_preload"),
     VarDef::real_parameter(15, "absorber.heatCapacity", "J/K", 9200.0, 1.0, 1.0e9,
-        "Heat capacity C_th of the friction plates of one absorber (adiabatic heating)"),
+        "Heat capacity C_th of the friction plates of one absorber (adiabatic heating)")
+        .feeds("heat_capacity"),
     VarDef::real_parameter(16, "absorber.ambientTemperature", "K", 293.15, 0.0, 2000.0,
-        "Plate temperature at t = 0"),
+        "Plate temperature at t = 0")
+        .feeds("ambient_temperature"),
     VarDef::real_parameter(17, "absorber.frictionFade", "1/K", 0.0, 0.0, 1.0,
-        "Fade coefficient beta: mu_k(theta) = mu_k * max(0, 1 - beta * (theta - ambient)); 0 = no fade"),
+        "Fade coefficient beta: mu_k(theta) = mu_k * max(0, 1 - beta * (theta - ambient)); 0 = no fade")
+        .feeds("friction_fade"),
     // ---- parameters: braking ropes
     VarDef::real_parameter(18, "rope.preload", "N", 1000.0, 0.0, 1.0e7,
-        "Pretension T0 of one braking rope at x = p = 0, set by the adjusting nut"),
+        "Pretension T0 of one braking rope at x = p = 0, set by the adjusting nut")
+        .feeds("rope_preload"),
     VarDef::real_parameter(19, "rope.axialStiffness", "N", 12.75e6, 1.0, 1.0e12,
-        "Axial stiffness EA of one braking rope (span stiffness k = EA / free length)"),
+        "Axial stiffness EA of one braking rope (span stiffness k = EA / free length)")
+        .feeds("rope_axial_stiffness"),
     VarDef::real_parameter(20, "rope.freeLength", "m", 15.0, 0.01, 1.0e4,
-        "Initial free span l0 of one braking rope between door and roller"),
+        "Initial free span l0 of one braking rope between door and roller")
+        .feeds("rope_free_length"),
     VarDef::real_parameter(21, "rope.damping", "N.s/m", 2000.0, 0.0, 1.0e8,
-        "Damping coefficient c of one rope span (bounded so that the rope only pulls)"),
+        "Damping coefficient c of one rope span (bounded so that the rope only pulls)")
+        .feeds("rope_damping"),
     VarDef::real_parameter(22, "rope.linearDensity", "kg/m", 1.2, 0.0, 1000.0,
-        "Linear density rho of the braking rope (free-span mass rho * l)"),
+        "Linear density rho of the braking rope (free-span mass rho * l)")
+        .feeds("rope_linear_density"),
     VarDef::real_parameter(23, "rope.reserve", "m", 20.0, 0.0, 1.0e4,
-        "Rope length available on the roller; when the pay-out reaches it the rope end is anchored"),
+        "Rope length available on the roller; when the pay-out reaches it the rope end is anchored")
+        .feeds("rope_reserve"),
     VarDef::real_parameter(24, "rope.breakingForce", "N", 180000.0, 1.0, 1.0e9,
-        "Breaking force of one braking rope; above it the rope breaks for good"),
+        "Breaking force of one braking rope; above it the rope breaks for good")
+        .feeds("rope_breaking_force"),
     // ---- calculated parameters
     VarDef::calculated_parameter(25, "absorber.brakingForce", "N", Of(BRAKING_FORCE_DEPS),
         "Kinetic braking force F_k = n mu_k F_p r_f / r of one absorber at the rope (at ambient temperature)"),

@@ -16,6 +16,8 @@ pub mod variables;
 /// GUID, the documentation page and one value-reference constant per variable
 /// (`vr::DRUM_RADIUS`, `vr::HOIST_FORCE`, ...).
 pub mod generated {
+    use crate::physics::Params;
+    use fmi_layer::fmi::model::Values;
     include!(concat!(env!("OUT_DIR"), "/generated.rs"));
 }
 

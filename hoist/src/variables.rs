@@ -84,30 +84,42 @@ const TENSION_DEPS: &[&str] = &[
 pub const VARIABLES: &[VarDef] = &[
     // ---- parameters: drum and motor
     VarDef::real_parameter(0, "drum.radius", "m", 1.0, 0.01, 20.0,
-        "Radius R of the drum (rope speed at the drum = R * drum speed)"),
+        "Radius R of the drum (rope speed at the drum = R * drum speed)")
+        .feeds("drum_radius"),
     VarDef::real_parameter(1, "drum.inertia", "kg.m2", 500.0, 1.0e-3, 1.0e8,
-        "Moment of inertia J of the drum with the motor rotor and gearbox reduced to the drum shaft"),
+        "Moment of inertia J of the drum with the motor rotor and gearbox reduced to the drum shaft")
+        .feeds("drum_inertia"),
     VarDef::real_parameter(2, "motor.maxTorque", "N.m", 25000.0, 0.0, 1.0e9,
-        "Torque limit of the motor at the drum shaft, the same in both directions"),
+        "Torque limit of the motor at the drum shaft, the same in both directions")
+        .feeds("max_torque"),
     VarDef::real_parameter(3, "motor.proportionalGain", "N.m.s/rad", 20000.0, 1.0e-6, 1.0e10,
-        "Proportional gain Kp of the PI speed controller (torque per drum-speed error)"),
+        "Proportional gain Kp of the PI speed controller (torque per drum-speed error)")
+        .feeds("proportional_gain"),
     VarDef::real_parameter(4, "motor.integralGain", "N.m/rad", 40000.0, 0.0, 1.0e10,
-        "Integral gain Ki of the PI speed controller (with back-calculation anti-windup, tracking time Kp/Ki); 0 = P control"),
+        "Integral gain Ki of the PI speed controller (with back-calculation anti-windup, tracking time Kp/Ki); 0 = P control")
+        .feeds("integral_gain"),
     VarDef::real_parameter(5, "hoist.speedSetpoint", "m/s", -1.0, -20.0, 20.0,
-        "Rope-speed setpoint at the drum along the incline, downhill positive: negative hauls the car up, 0 holds it, positive lowers it"),
+        "Rope-speed setpoint at the drum along the incline, downhill positive: negative hauls the car up, 0 holds it, positive lowers it")
+        .feeds("speed_setpoint"),
     VarDef::real_parameter(6, "hoist.rampTime", "s", 2.0, 0.0, 1.0e4,
-        "The speed reference ramps linearly from 0 at t = 0 to the setpoint at t = rampTime (0: a step)"),
+        "The speed reference ramps linearly from 0 at t = 0 to the setpoint at t = rampTime (0: a step)")
+        .feeds("ramp_time"),
     // ---- parameters: hoist rope
     VarDef::real_parameter(7, "rope.axialStiffness", "N", 2.0e7, 1.0, 1.0e12,
-        "Axial stiffness EA of the hoist rope (span stiffness EA / free length)"),
+        "Axial stiffness EA of the hoist rope (span stiffness EA / free length)")
+        .feeds("rope_axial_stiffness"),
     VarDef::real_parameter(8, "rope.freeLength", "m", 100.0, 0.1, 1.0e5,
-        "Unstretched free length l0 of the hoist rope between drum and car at t = 0"),
+        "Unstretched free length l0 of the hoist rope between drum and car at t = 0")
+        .feeds("rope_free_length"),
     VarDef::real_parameter(9, "rope.damping", "N.s/m", 5000.0, 0.0, 1.0e9,
-        "Damping coefficient c of the rope span (bounded so that the rope only pulls)"),
+        "Damping coefficient c of the rope span (bounded so that the rope only pulls)")
+        .feeds("rope_damping"),
     VarDef::real_parameter(10, "rope.initialTension", "N", 10000.0, 0.0, 1.0e9,
-        "Rope tension at t = 0, the drum holding the car at rest; to start TramcarBrake's car at rest choose it between m g (sin a - f cos a) and m g (sin a + f cos a)"),
+        "Rope tension at t = 0, the drum holding the car at rest; to start TramcarBrake's car at rest choose it between m g (sin a - f cos a) and m g (sin a + f cos a)")
+        .feeds("rope_initial_tension"),
     VarDef::real_parameter(11, "failureTime", "s", 6.0, 0.0, 1.0e9,
-        "Time after the start of the simulation at which the rope (coupling pin) fails: from then on the rope carries no force"),
+        "Time after the start of the simulation at which the rope (coupling pin) fails: from then on the rope carries no force")
+        .feeds("failure_time"),
     // ---- calculated parameters
     VarDef::calculated_parameter(12, "rope.stiffness", "N/m",
         Of(&["rope.axialStiffness", "rope.freeLength"]),

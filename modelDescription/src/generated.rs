@@ -111,6 +111,62 @@ pub fn generated_rs(
         .unwrap();
     }
     s.push_str("}\n");
+    if vars.iter().any(|v| v.feeds.is_some()) {
+        s.push_str(&params_rs(vars));
+    }
+    s
+}
+
+/// The parameter mapping of a table whose parameters name the physics fields they feed:
+/// `params_from(&Values) -> Params` (each field set from its variable: a Real row into an `f64`
+/// field, an Integer row into a `u32` field, negative values becoming 0; another pairing, a
+/// field fed twice or a field left out does not compile), `PARAMETER_FIELDS` (field, value
+/// reference) and `parameter_name(field)`, the FMI name of a field. `Values` and `Params` are
+/// the names in scope where `generated.rs` is included.
+fn params_rs(vars: &[VarDef]) -> String {
+    let fed: Vec<(&str, &VarDef)> = vars
+        .iter()
+        .filter_map(|v| v.feeds.map(|field| (field, v)))
+        .collect();
+    let mut s = String::from(
+        "\n/// The physics parameters from the variable values: each parameter of the table sets \
+         the\n/// field of `Params` it feeds (a Real an `f64`, an Integer a `u32` count; a negative \
+         count\n/// becomes 0, which the physics refuses).\n\
+         pub fn params_from(values: &Values) -> Params {\n    Params {\n",
+    );
+    for (field, v) in &fed {
+        let c = vr_const_name(v.name);
+        let (read, what) = match v.ty {
+            crate::VarType::Integer => (
+                format!("u32::try_from(values.integer(vr::{c})).unwrap_or(0)"),
+                "an Integer feeds a u32",
+            ),
+            _ => (format!("values.real(vr::{c})"), "a Real feeds an f64"),
+        };
+        writeln!(
+            s,
+            "        {field}: {read}, // `{}`: {what} (Params::{field})",
+            v.name
+        )
+        .unwrap();
+    }
+    s.push_str("    }\n}\n\n");
+    s.push_str(
+        "/// Each physics parameter (its field name) with the value reference of the variable that \
+         feeds it.\npub const PARAMETER_FIELDS: &[(&str, u32)] = &[\n",
+    );
+    for (field, v) in &fed {
+        writeln!(s, "    ({field:?}, vr::{}),", vr_const_name(v.name)).unwrap();
+    }
+    s.push_str("];\n\n");
+    s.push_str(
+        "/// The FMI name of the variable that feeds physics field `field` (None for any other \
+         name).\npub fn parameter_name(field: &str) -> Option<&'static str> {\n    match field {\n",
+    );
+    for (field, v) in &fed {
+        writeln!(s, "        {field:?} => Some({:?}),", v.name).unwrap();
+    }
+    s.push_str("        _ => None,\n    }\n}\n");
     s
 }
 

@@ -148,6 +148,11 @@ pub struct VarDef {
     /// For a state derivative (Model Exchange): the name of the continuous state it is the
     /// derivative of (the `derivative` attribute of its Real element).
     pub derivative_of: Option<&'static str>,
+    /// For a parameter: the field of the physics' parameter struct that its value feeds (not
+    /// written to the XML). When a table names any, every parameter must name one, and
+    /// `build.rs` generates `params_from` and the field-to-name map from them
+    /// ([`generated_rs`]).
+    pub feeds: Option<&'static str>,
 }
 
 impl VarDef {
@@ -156,6 +161,14 @@ impl VarDef {
     pub const fn derivative(mut self, state: &'static str, deps: Deps) -> VarDef {
         self.derivative_of = Some(state);
         self.output_deps = deps;
+        self
+    }
+
+    /// This parameter feeds field `field` of the physics' parameter struct: the generated
+    /// `params_from` sets that field from the variable's value (a Real into an `f64` field, an
+    /// Integer into a `u32` field; another pairing does not compile).
+    pub const fn feeds(mut self, field: &'static str) -> VarDef {
+        self.feeds = Some(field);
         self
     }
 
@@ -197,6 +210,7 @@ impl VarDef {
             output_deps: Deps::Of(&[]),
             initial_deps: Deps::Of(&[]),
             derivative_of: None,
+            feeds: None,
         }
     }
 
@@ -224,6 +238,7 @@ impl VarDef {
             output_deps: Deps::Of(&[]),
             initial_deps: Deps::Of(&[]),
             derivative_of: None,
+            feeds: None,
         }
     }
 
@@ -250,6 +265,7 @@ impl VarDef {
             output_deps: Deps::Of(&[]),
             initial_deps,
             derivative_of: None,
+            feeds: None,
         }
     }
 
@@ -278,6 +294,7 @@ impl VarDef {
             output_deps: Deps::Of(&[]),
             initial_deps: Deps::Of(&[]),
             derivative_of: None,
+            feeds: None,
         }
     }
 
@@ -305,6 +322,7 @@ impl VarDef {
             output_deps,
             initial_deps,
             derivative_of: None,
+            feeds: None,
         }
     }
 
@@ -343,6 +361,7 @@ impl VarDef {
             output_deps: Deps::Of(&[]),
             initial_deps,
             derivative_of: None,
+            feeds: None,
         }
     }
 }

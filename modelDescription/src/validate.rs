@@ -152,6 +152,41 @@ fn check_variables(info: &ModelInfo, vars: &[VarDef], errors: &mut Vec<String>) 
         check_dependencies(v, vars, &by_name, errors);
         check_derivative(v, &by_name, errors);
     }
+    check_feeds(vars, errors);
+}
+
+/// The physics fields the parameters feed (`VarDef::feeds`): only parameters of type Real or
+/// Integer feed one, each field is a Rust identifier fed once, and once a table names any
+/// field every parameter names one.
+fn check_feeds(vars: &[VarDef], errors: &mut Vec<String>) {
+    let mut fed: HashMap<&str, &str> = HashMap::new();
+    let any = vars.iter().any(|v| v.feeds.is_some());
+    for v in vars {
+        let n = v.name;
+        let is_parameter = v.causality == Causality::Parameter;
+        match v.feeds {
+            Some(field) => {
+                if !is_parameter || v.ty == VarType::Boolean {
+                    errors.push(format!(
+                        "`{n}`: feeds the physics field `{field}` but is not a Real or Integer \
+                         parameter"
+                    ));
+                }
+                if !is_c_identifier(field) {
+                    errors.push(format!("`{n}`: feeds `{field}`, which is not a field name"));
+                }
+                if let Some(other) = fed.insert(field, n) {
+                    errors.push(format!(
+                        "`{n}` and `{other}` both feed the physics field `{field}`"
+                    ));
+                }
+            }
+            None if any && is_parameter => errors.push(format!(
+                "`{n}`: a parameter that feeds no physics field (add `.feeds(\"field\")`)"
+            )),
+            None => {}
+        }
+    }
 }
 
 fn check_attributes(info: &ModelInfo, v: &VarDef, errors: &mut Vec<String>) {

@@ -30,7 +30,9 @@ pub mod state;
 pub use arrest::{Arrest, Input, SimError};
 pub use events::EVENT_INDICATORS;
 pub use modes::{Car, Dir, Mode, Phase, Roller, Rope};
-pub use params::{modal_analysis, Modes, ParamError, Params};
+pub use params::{
+    modal_analysis, Allowed, Modes, ParamError, ParamSlot, ParamType, ParamValue, Params,
+};
 pub use report::{EnergyAccount, Outputs, Rates, Report};
 pub use state::NS;
 

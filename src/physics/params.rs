@@ -3,111 +3,210 @@
 
 use std::fmt;
 
-/// Every constant of the arrest model. Units are SI except `shaft_angle_deg`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
-    /// Tramcar mass m \[kg\].
-    pub mass: f64,
-    /// Car velocity at t = 0, downhill positive \[m/s\].
-    pub initial_velocity: f64,
-    /// Car position at t = 0 (door at 0, downhill positive) \[m\]; must be <= 0.
-    pub start_position: f64,
-    /// Shaft inclination \[deg\].
-    pub shaft_angle_deg: f64,
-    /// Travelling-resistance coefficient f \[1\].
-    pub travel_resistance: f64,
-    /// Gravitational acceleration g \[m/s²\].
-    pub gravity: f64,
-    /// Door mass m_d \[kg\].
-    pub door_mass: f64,
-    /// Number N of absorbers (one rope each).
-    pub absorber_count: u32,
-    /// Roller radius r \[m\].
-    pub roller_radius: f64,
-    /// Roller moment of inertia J \[kg·m²\].
-    pub roller_inertia: f64,
-    /// Number n of friction surfaces per absorber.
-    pub friction_surfaces: u32,
-    /// Kinetic friction coefficient μk \[1\].
-    pub friction_coefficient: f64,
-    /// μs/μk >= 1 \[1\].
-    pub static_friction_ratio: f64,
-    /// Mean friction radius r_f \[m\].
-    pub friction_radius: f64,
-    /// Disc-spring clamp force F_p per absorber \[N\].
-    pub spring_preload: f64,
-    /// Plate heat capacity per absorber \[J/K\].
-    pub heat_capacity: f64,
-    /// Ambient (initial plate) temperature \[K\].
-    pub ambient_temperature: f64,
-    /// Friction fade coefficient β \[1/K\].
-    pub friction_fade: f64,
-    /// Rope pretension T0 \[N\].
-    pub rope_preload: f64,
-    /// Rope axial stiffness EA \[N\].
-    pub rope_axial_stiffness: f64,
-    /// Initial free span l0 \[m\].
-    pub rope_free_length: f64,
-    /// Rope damping c \[N·s/m\].
-    pub rope_damping: f64,
-    /// Rope linear density ρ \[kg/m\].
-    pub rope_linear_density: f64,
-    /// Rope reserve on the roller \[m\].
-    pub rope_reserve: f64,
-    /// Rope breaking force \[N\].
-    pub rope_breaking_force: f64,
+/// Declares [`Params`] with each parameter written once (its doc, field name, type and
+/// default) and derives from that list the `Default` implementation, the field names
+/// ([`Params::FIELDS`]) and the visitors over the fields that the state codec uses.
+macro_rules! declare_params {
+    (
+        $(#[$attr:meta])*
+        pub struct Params {
+            $( $(#[$field_attr:meta])* $field:ident: $ty:ty = $default:expr, )*
+        }
+    ) => {
+        $(#[$attr])*
+        pub struct Params {
+            $( $(#[$field_attr])* pub $field: $ty, )*
+        }
+
+        impl Default for Params {
+            /// The calibrated defaults of MODEL.md.
+            fn default() -> Params {
+                Params {
+                    $( $field: $default, )*
+                }
+            }
+        }
+
+        impl Params {
+            /// The field names, in declaration order.
+            pub const FIELDS: &'static [&'static str] = &[$(stringify!($field)),*];
+
+            /// Each field's name and value, in declaration order.
+            pub fn visit(&self, mut f: impl FnMut(&'static str, ParamValue)) {
+                $( f(stringify!($field), ParamType::value(self.$field)); )*
+            }
+
+            /// Each field's name and place, in declaration order, until `f` fails.
+            pub fn try_visit_mut<E>(
+                &mut self,
+                mut f: impl FnMut(&'static str, ParamSlot<'_>) -> Result<(), E>,
+            ) -> Result<(), E> {
+                $( f(stringify!($field), ParamType::slot(&mut self.$field))?; )*
+                Ok(())
+            }
+        }
+    };
 }
 
-impl Default for Params {
-    /// The calibrated defaults of MODEL.md.
-    fn default() -> Params {
-        Params {
-            mass: 3000.0,
-            initial_velocity: 5.0,
-            start_position: 0.0,
-            shaft_angle_deg: 20.0,
-            travel_resistance: 0.015,
-            gravity: 9.81,
-            door_mass: 200.0,
-            absorber_count: 2,
-            roller_radius: 0.20,
-            roller_inertia: 3.0,
-            friction_surfaces: 4,
-            friction_coefficient: 0.30,
-            static_friction_ratio: 1.2,
-            friction_radius: 0.10,
-            spring_preload: 23_700.0,
-            heat_capacity: 9200.0,
-            ambient_temperature: 293.15,
-            friction_fade: 0.0,
-            rope_preload: 1000.0,
-            rope_axial_stiffness: 12.75e6,
-            rope_free_length: 15.0,
-            rope_damping: 2000.0,
-            rope_linear_density: 1.2,
-            rope_reserve: 20.0,
-            rope_breaking_force: 180_000.0,
+/// The value of one parameter: a real number or a count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ParamValue {
+    Real(f64),
+    Count(u32),
+}
+
+impl ParamValue {
+    /// The value as a real number (a count exactly).
+    pub fn as_f64(self) -> f64 {
+        match self {
+            ParamValue::Real(x) => x,
+            ParamValue::Count(n) => n as f64,
         }
     }
 }
 
-/// A parameter value the model refuses, with the allowed range.
+/// The place of one parameter in [`Params`], to be written.
+#[derive(Debug)]
+pub enum ParamSlot<'a> {
+    Real(&'a mut f64),
+    Count(&'a mut u32),
+}
+
+/// The types a parameter field can have (`f64` and `u32`).
+pub trait ParamType: Copy {
+    fn value(self) -> ParamValue;
+    fn slot(&mut self) -> ParamSlot<'_>;
+}
+
+impl ParamType for f64 {
+    fn value(self) -> ParamValue {
+        ParamValue::Real(self)
+    }
+    fn slot(&mut self) -> ParamSlot<'_> {
+        ParamSlot::Real(self)
+    }
+}
+
+impl ParamType for u32 {
+    fn value(self) -> ParamValue {
+        ParamValue::Count(self)
+    }
+    fn slot(&mut self) -> ParamSlot<'_> {
+        ParamSlot::Count(self)
+    }
+}
+
+declare_params! {
+    /// Every constant of the arrest model, with the calibrated defaults of MODEL.md. Units are SI
+    /// except `shaft_angle_deg`.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Params {
+        /// Tramcar mass m \[kg\].
+        mass: f64 = 3000.0,
+        /// Car velocity at t = 0, downhill positive \[m/s\].
+        initial_velocity: f64 = 5.0,
+        /// Car position at t = 0 (door at 0, downhill positive) \[m\]; must be <= 0.
+        start_position: f64 = 0.0,
+        /// Shaft inclination \[deg\].
+        shaft_angle_deg: f64 = 20.0,
+        /// Travelling-resistance coefficient f \[1\].
+        travel_resistance: f64 = 0.015,
+        /// Gravitational acceleration g \[m/s²\].
+        gravity: f64 = 9.81,
+        /// Door mass m_d \[kg\].
+        door_mass: f64 = 200.0,
+        /// Number N of absorbers (one rope each).
+        absorber_count: u32 = 2,
+        /// Roller radius r \[m\].
+        roller_radius: f64 = 0.20,
+        /// Roller moment of inertia J \[kg·m²\].
+        roller_inertia: f64 = 3.0,
+        /// Number n of friction surfaces per absorber.
+        friction_surfaces: u32 = 4,
+        /// Kinetic friction coefficient μk \[1\].
+        friction_coefficient: f64 = 0.30,
+        /// μs/μk >= 1 \[1\].
+        static_friction_ratio: f64 = 1.2,
+        /// Mean friction radius r_f \[m\].
+        friction_radius: f64 = 0.10,
+        /// Disc-spring clamp force F_p per absorber \[N\].
+        spring_preload: f64 = 23_700.0,
+        /// Plate heat capacity per absorber \[J/K\].
+        heat_capacity: f64 = 9200.0,
+        /// Ambient (initial plate) temperature \[K\].
+        ambient_temperature: f64 = 293.15,
+        /// Friction fade coefficient β \[1/K\].
+        friction_fade: f64 = 0.0,
+        /// Rope pretension T0 \[N\].
+        rope_preload: f64 = 1000.0,
+        /// Rope axial stiffness EA \[N\].
+        rope_axial_stiffness: f64 = 12.75e6,
+        /// Initial free span l0 \[m\].
+        rope_free_length: f64 = 15.0,
+        /// Rope damping c \[N·s/m\].
+        rope_damping: f64 = 2000.0,
+        /// Rope linear density ρ \[kg/m\].
+        rope_linear_density: f64 = 1.2,
+        /// Rope reserve on the roller \[m\].
+        rope_reserve: f64 = 20.0,
+        /// Rope breaking force \[N\].
+        rope_breaking_force: f64 = 180_000.0,
+    }
+}
+
+/// A parameter value the model refuses, with the allowed values. It names parameters by their
+/// field names in [`Params`]; [`ParamError::message`] renders them in a caller's words.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamError {
-    /// The parameter's name (the Rust field name).
+    /// The refused parameter: its field name in [`Params`] (or `tolerance`).
     pub parameter: &'static str,
     pub value: f64,
-    /// The allowed range, in words (e.g. "> 0", "[0, 90) deg").
-    pub allowed: String,
+    /// The allowed values.
+    pub allowed: Allowed,
+}
+
+/// The values a parameter may take.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Allowed {
+    /// A fixed range, in words (e.g. "> 0 kg", "in [0, 90) deg").
+    Range(&'static str),
+    /// Greater than another parameter (its field name, its value and the unit).
+    Above {
+        parameter: &'static str,
+        value: f64,
+        unit: &'static str,
+    },
+}
+
+impl From<&'static str> for Allowed {
+    fn from(range: &'static str) -> Allowed {
+        Allowed::Range(range)
+    }
+}
+
+impl ParamError {
+    /// The message, with every parameter it mentions named by `name` (given the field name).
+    pub fn message(&self, name: impl Fn(&'static str) -> &'static str) -> String {
+        let allowed = match &self.allowed {
+            Allowed::Range(range) => range.to_string(),
+            Allowed::Above {
+                parameter,
+                value,
+                unit,
+            } => format!("> {} = {value} {unit}", name(parameter)),
+        };
+        format!(
+            "parameter {} = {} is not allowed: it must be {allowed}",
+            name(self.parameter),
+            self.value
+        )
+    }
 }
 
 impl fmt::Display for ParamError {
+    /// The message with the field names of [`Params`].
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "parameter {} = {} is not allowed: it must be {}",
-            self.parameter, self.value, self.allowed
-        )
+        f.write_str(&self.message(|field| field))
     }
 }
 
@@ -117,7 +216,7 @@ fn check(
     parameter: &'static str,
     value: f64,
     ok: bool,
-    allowed: impl Into<String>,
+    allowed: impl Into<Allowed>,
 ) -> Result<(), ParamError> {
     if value.is_finite() && ok {
         Ok(())
@@ -130,139 +229,90 @@ fn check(
     }
 }
 
+/// `above!(p.field, unit)`: greater than parameter `p.field` (in `unit`).
+macro_rules! above {
+    ($p:ident . $field:ident, $unit:expr) => {
+        Allowed::Above {
+            parameter: stringify!($field),
+            value: ParamType::value($p.$field).as_f64(),
+            unit: $unit,
+        }
+    };
+}
+
+/// `check!(p.field, ok, allowed)`: refuse `p.field` unless it is finite and `ok`, naming the
+/// field from the field itself (a misspelt name does not compile).
+macro_rules! check {
+    ($p:ident . $field:ident, $ok:expr, $allowed:expr) => {
+        check(
+            stringify!($field),
+            ParamType::value($p.$field).as_f64(),
+            $ok,
+            $allowed,
+        )
+    };
+}
+
 impl Params {
     /// Reject non-finite or physically meaningless values, naming the parameter and the range.
     pub fn validate(&self) -> Result<(), ParamError> {
         let p = self;
-        check("mass", p.mass, p.mass > 0.0, "> 0 kg")?;
-        check("initial_velocity", p.initial_velocity, true, "finite")?;
-        check(
-            "start_position",
+        check!(p.mass, p.mass > 0.0, "> 0 kg")?;
+        check!(p.initial_velocity, true, "finite")?;
+        check!(
             p.start_position,
             p.start_position <= 0.0,
-            "<= 0 m (the car starts at or above the door)",
+            "<= 0 m (the car starts at or above the door)"
         )?;
-        check(
-            "shaft_angle_deg",
+        check!(
             p.shaft_angle_deg,
             (0.0..90.0).contains(&p.shaft_angle_deg),
-            "in [0, 90) deg",
+            "in [0, 90) deg"
         )?;
-        check(
-            "travel_resistance",
-            p.travel_resistance,
-            p.travel_resistance >= 0.0,
-            ">= 0",
-        )?;
-        check("gravity", p.gravity, p.gravity > 0.0, "> 0 m/s2")?;
-        check("door_mass", p.door_mass, p.door_mass >= 0.0, ">= 0 kg")?;
-        check(
-            "absorber_count",
-            p.absorber_count as f64,
-            p.absorber_count >= 1,
-            ">= 1",
-        )?;
-        check(
-            "roller_radius",
-            p.roller_radius,
-            p.roller_radius > 0.0,
-            "> 0 m",
-        )?;
-        check(
-            "roller_inertia",
-            p.roller_inertia,
-            p.roller_inertia > 0.0,
-            "> 0 kg.m2",
-        )?;
-        check(
-            "friction_surfaces",
-            p.friction_surfaces as f64,
-            p.friction_surfaces >= 1,
-            ">= 1",
-        )?;
-        check(
-            "friction_coefficient",
+        check!(p.travel_resistance, p.travel_resistance >= 0.0, ">= 0")?;
+        check!(p.gravity, p.gravity > 0.0, "> 0 m/s2")?;
+        check!(p.door_mass, p.door_mass >= 0.0, ">= 0 kg")?;
+        check!(p.absorber_count, p.absorber_count >= 1, ">= 1")?;
+        check!(p.roller_radius, p.roller_radius > 0.0, "> 0 m")?;
+        check!(p.roller_inertia, p.roller_inertia > 0.0, "> 0 kg.m2")?;
+        check!(p.friction_surfaces, p.friction_surfaces >= 1, ">= 1")?;
+        check!(
             p.friction_coefficient,
             p.friction_coefficient >= 0.0,
-            ">= 0",
+            ">= 0"
         )?;
-        check(
-            "static_friction_ratio",
+        check!(
             p.static_friction_ratio,
             p.static_friction_ratio >= 1.0,
-            ">= 1 (static friction is not below kinetic friction)",
+            ">= 1 (static friction is not below kinetic friction)"
         )?;
-        check(
-            "friction_radius",
-            p.friction_radius,
-            p.friction_radius > 0.0,
-            "> 0 m",
-        )?;
-        check(
-            "spring_preload",
-            p.spring_preload,
-            p.spring_preload >= 0.0,
-            ">= 0 N",
-        )?;
-        check(
-            "heat_capacity",
-            p.heat_capacity,
-            p.heat_capacity > 0.0,
-            "> 0 J/K",
-        )?;
-        check(
-            "ambient_temperature",
+        check!(p.friction_radius, p.friction_radius > 0.0, "> 0 m")?;
+        check!(p.spring_preload, p.spring_preload >= 0.0, ">= 0 N")?;
+        check!(p.heat_capacity, p.heat_capacity > 0.0, "> 0 J/K")?;
+        check!(
             p.ambient_temperature,
             p.ambient_temperature >= 0.0,
-            ">= 0 K",
+            ">= 0 K"
         )?;
-        check(
-            "friction_fade",
-            p.friction_fade,
-            p.friction_fade >= 0.0,
-            ">= 0 1/K",
-        )?;
-        check(
-            "rope_preload",
-            p.rope_preload,
-            p.rope_preload >= 0.0,
-            ">= 0 N",
-        )?;
-        check(
-            "rope_axial_stiffness",
+        check!(p.friction_fade, p.friction_fade >= 0.0, ">= 0 1/K")?;
+        check!(p.rope_preload, p.rope_preload >= 0.0, ">= 0 N")?;
+        check!(
             p.rope_axial_stiffness,
             p.rope_axial_stiffness > 0.0,
-            "> 0 N",
+            "> 0 N"
         )?;
-        check(
-            "rope_free_length",
-            p.rope_free_length,
-            p.rope_free_length > 0.0,
-            "> 0 m",
-        )?;
-        check(
-            "rope_damping",
-            p.rope_damping,
-            p.rope_damping >= 0.0,
-            ">= 0 N.s/m",
-        )?;
-        check(
-            "rope_linear_density",
+        check!(p.rope_free_length, p.rope_free_length > 0.0, "> 0 m")?;
+        check!(p.rope_damping, p.rope_damping >= 0.0, ">= 0 N.s/m")?;
+        check!(
             p.rope_linear_density,
             p.rope_linear_density >= 0.0,
-            ">= 0 kg/m",
+            ">= 0 kg/m"
         )?;
-        check(
-            "rope_reserve",
-            p.rope_reserve,
-            p.rope_reserve >= 0.0,
-            ">= 0 m",
-        )?;
-        check(
-            "rope_breaking_force",
+        check!(p.rope_reserve, p.rope_reserve >= 0.0, ">= 0 m")?;
+        check!(
             p.rope_breaking_force,
             p.rope_breaking_force > p.rope_preload,
-            format!("> rope_preload = {} N", p.rope_preload),
+            above!(p.rope_preload, "N")
         )?;
         Ok(())
     }

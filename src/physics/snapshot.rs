@@ -7,7 +7,7 @@ use super::codec::{Reader, Writer};
 use super::equations::frozen;
 use super::events::active_events;
 use super::modes::{Car, Dir, Mode, Phase, Roller, Rope};
-use super::params::Params;
+use super::params::{ParamSlot, ParamValue, Params};
 use super::peaks::segment_peaks;
 use super::rocking::Rocking;
 use crate::solver::Stats;
@@ -16,10 +16,7 @@ impl Arrest {
     /// Serialize the complete state (plain data, little-endian).
     pub fn to_bytes(&self, out: &mut Vec<u8>) {
         let mut w = Writer(out);
-        let p = &self.params;
-        w.f64s(&params_array(p));
-        w.u64(p.absorber_count as u64);
-        w.u64(p.friction_surfaces as u64);
+        write_params(&mut w, &self.params);
         w.u8(mode_code(&self.mode));
         w.u8(rope_code(self.mode.rope));
         let it = &self.integ;
@@ -82,10 +79,7 @@ impl Arrest {
     /// Inverse of [`Arrest::to_bytes`]; refuses truncated or inconsistent bytes.
     pub fn from_bytes(bytes: &[u8]) -> Result<Arrest, String> {
         let mut r = Reader::new(bytes);
-        let pa: [f64; 23] = r.f64s()?;
-        let absorber_count = u32::try_from(r.u64()?).map_err(|e| e.to_string())?;
-        let friction_surfaces = u32::try_from(r.u64()?).map_err(|e| e.to_string())?;
-        let params = params_from_array(&pa, absorber_count, friction_surfaces);
+        let params = read_params(&mut r)?;
         let mode_c = r.u8()?;
         let rope_c = r.u8()?;
         let mode = mode_from_codes(mode_c, rope_c).ok_or("snapshot has an unknown mode code")?;
@@ -187,62 +181,37 @@ impl Arrest {
     }
 }
 
-fn params_array(p: &Params) -> [f64; 23] {
-    [
-        p.mass,
-        p.initial_velocity,
-        p.start_position,
-        p.shaft_angle_deg,
-        p.travel_resistance,
-        p.gravity,
-        p.door_mass,
-        p.roller_radius,
-        p.roller_inertia,
-        p.friction_coefficient,
-        p.static_friction_ratio,
-        p.friction_radius,
-        p.spring_preload,
-        p.heat_capacity,
-        p.ambient_temperature,
-        p.friction_fade,
-        p.rope_preload,
-        p.rope_axial_stiffness,
-        p.rope_free_length,
-        p.rope_damping,
-        p.rope_linear_density,
-        p.rope_reserve,
-        p.rope_breaking_force,
-    ]
+/// The parameters, from the one list of [`Params`]: the real ones in declaration order, then the
+/// counts (as u64) in declaration order.
+fn write_params(w: &mut Writer, p: &Params) {
+    p.visit(|_, value| {
+        if let ParamValue::Real(x) = value {
+            w.f64(x);
+        }
+    });
+    p.visit(|_, value| {
+        if let ParamValue::Count(n) = value {
+            w.u64(n as u64);
+        }
+    });
 }
 
-fn params_from_array(a: &[f64; 23], absorber_count: u32, friction_surfaces: u32) -> Params {
-    Params {
-        mass: a[0],
-        initial_velocity: a[1],
-        start_position: a[2],
-        shaft_angle_deg: a[3],
-        travel_resistance: a[4],
-        gravity: a[5],
-        door_mass: a[6],
-        absorber_count,
-        roller_radius: a[7],
-        roller_inertia: a[8],
-        friction_surfaces,
-        friction_coefficient: a[9],
-        static_friction_ratio: a[10],
-        friction_radius: a[11],
-        spring_preload: a[12],
-        heat_capacity: a[13],
-        ambient_temperature: a[14],
-        friction_fade: a[15],
-        rope_preload: a[16],
-        rope_axial_stiffness: a[17],
-        rope_free_length: a[18],
-        rope_damping: a[19],
-        rope_linear_density: a[20],
-        rope_reserve: a[21],
-        rope_breaking_force: a[22],
-    }
+/// Inverse of [`write_params`].
+fn read_params(r: &mut Reader) -> Result<Params, String> {
+    let mut p = Params::default();
+    p.try_visit_mut(|_, slot| {
+        if let ParamSlot::Real(x) = slot {
+            *x = r.f64()?;
+        }
+        Ok::<(), String>(())
+    })?;
+    p.try_visit_mut(|_, slot| {
+        if let ParamSlot::Count(n) = slot {
+            *n = u32::try_from(r.u64()?).map_err(|e| e.to_string())?;
+        }
+        Ok::<(), String>(())
+    })?;
+    Ok(p)
 }
 
 fn mode_code(m: &Mode) -> u8 {
