@@ -17,7 +17,7 @@ pub mod variables;
 /// (`vr::DRUM_RADIUS`, `vr::HOIST_FORCE`, ...).
 pub mod generated {
     use crate::physics::Params;
-    use fmi_layer::fmi::model::Values;
+    use fmi_layer::model::Values;
     include!(concat!(env!("OUT_DIR"), "/generated.rs"));
 }
 
