@@ -5,14 +5,19 @@ master (``FMU2Slave``), with the scenario taken from the SSP package.
 
     cargo run --release -p fmu -- --no-run                 # TramcarBrake.fmu
     cargo run --release -p hoist --bin package-ssp         # HoistWinch.fmu + HoistRunaway.ssp
-    .venv/bin/python examples/hoist_runaway.py             # CSV + PNG in target/hoist_runaway/
+    python3 examples/hoist_runaway.py                      # CSV + PNG in target/hoist_runaway/
+
+in any Python with fmpy and matplotlib (``python3 -m pip install fmpy==0.3.32 matplotlib==3.11.2``,
+the versions the tests use). The script finds the SSP and its output folder relative to itself,
+so it runs from any directory.
 
 The master reads ``SystemStructure.ssd`` of ``target/fmu/HoistRunaway.ssp``: the two components
-(their FMUs under ``resources/``), the parameter values and the connections
+(their FMUs under ``resources/``; ``arrester`` is TramcarBrake, ``winch`` is HoistWinch), the
+parameter values and the connections
 
-    tramcar.tramcar.position -> hoist.car.position      (m, downhill positive)
-    tramcar.tramcar.velocity -> hoist.car.velocity      (m/s, downhill positive)
-    hoist.hoistForce         -> tramcar.externalForce   (N, downhill positive; < 0 while hauling)
+    arrester.tramcar.position -> winch.car.position      (m, downhill positive)
+    arrester.tramcar.velocity -> winch.car.velocity      (m/s, downhill positive)
+    winch.hoistForce          -> arrester.externalForce  (N, downhill positive; < 0 while hauling)
 
 and steps both FMUs with the same communication step (Jacobi: both step from the values of the
 same instant, then the outputs are passed on). The inputs are set in initialization mode, so
@@ -45,20 +50,24 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
 
+# The SSD's component names: TramcarBrake and HoistWinch. (No variable of a component may start
+# with the component's name: OMSimulator would read such a name as a path.)
+ARRESTER, WINCH = "arrester", "winch"
+
 # What the CSV records: (column, component, variable).
 RECORD = [
-    ("tramcar.position", "tramcar", "tramcar.position"),
-    ("tramcar.velocity", "tramcar", "tramcar.velocity"),
-    ("tramcar.acceleration", "tramcar", "tramcar.acceleration"),
-    ("hoistForce", "hoist", "hoistForce"),
-    ("ropeForce", "tramcar", "ropeForce"),
-    ("brakingDistance", "tramcar", "brakingDistance"),
-    ("rope.tension", "hoist", "rope.tension"),
-    ("drum.ropeSpeed", "hoist", "drum.ropeSpeed"),
-    ("hoist.speedReference", "hoist", "hoist.speedReference"),
-    ("motor.torque", "hoist", "motor.torque"),
-    ("arrested", "tramcar", "arrested"),
-    ("rope.failed", "hoist", "rope.failed"),
+    ("tramcar.position", ARRESTER, "tramcar.position"),
+    ("tramcar.velocity", ARRESTER, "tramcar.velocity"),
+    ("tramcar.acceleration", ARRESTER, "tramcar.acceleration"),
+    ("hoistForce", WINCH, "hoistForce"),
+    ("ropeForce", ARRESTER, "ropeForce"),
+    ("brakingDistance", ARRESTER, "brakingDistance"),
+    ("rope.tension", WINCH, "rope.tension"),
+    ("drum.ropeSpeed", WINCH, "drum.ropeSpeed"),
+    ("hoist.speedReference", WINCH, "hoist.speedReference"),
+    ("motor.torque", WINCH, "motor.torque"),
+    ("arrested", ARRESTER, "arrested"),
+    ("rope.failed", WINCH, "rope.failed"),
 ]
 
 
@@ -199,7 +208,7 @@ def run_coupled(
             z.extractall(workdir / "ssp")
         for name, c in scenario.components.items():
             slaves[name] = Slave(workdir / "ssp" / c.source, name, workdir)
-        tramcar, hoist = slaves["tramcar"], slaves["hoist"]
+        tramcar, hoist = slaves[ARRESTER], slaves[WINCH]
         t0 = scenario.start_time
 
         # Initialization: parameters, then the connections in initialization mode, in the
@@ -273,14 +282,14 @@ def run_standalone(
     velocity before the impact), the scenario's other tramcar parameters and no external force;
     runs until the car is arrested."""
     scenario = read_scenario(ssp)
-    params = dict(scenario.components["tramcar"].parameters)
+    params = dict(scenario.components[ARRESTER].parameters)
     params.update({"tramcar.startPosition": 0.0, "tramcar.initialVelocity": initial_velocity})
     workdir = Path(tempfile.mkdtemp(prefix="tramcar_standalone_"))
     tramcar = None
     try:
         with zipfile.ZipFile(ssp) as z:
             z.extractall(workdir / "ssp")
-        tramcar = Slave(workdir / "ssp" / scenario.components["tramcar"].source, "tramcar", workdir)
+        tramcar = Slave(workdir / "ssp" / scenario.components[ARRESTER].source, ARRESTER, workdir)
         tramcar.fmu.setupExperiment(startTime=0.0)
         tramcar.fmu.enterInitializationMode()
         for var, value in params.items():

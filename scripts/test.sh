@@ -16,6 +16,8 @@
 #   valgrind --leak-check=full --error-exitcode=1 over tests/valgrind/driver.c, a C master that
 #                    drives 100 instances of the FMU's binary (needs cc and valgrind)
 #   pytest tests/python -q
+# First it checks every prerequisite (Debian packages, rustfmt, clippy) at once: installs the
+# missing ones when run as root, else stops printing the command that installs them.
 # Exits non-zero on any failure.
 set -euo pipefail
 
@@ -28,6 +30,44 @@ REQUIREMENTS=("$ROOT/tests/python/requirements.txt")
 if [[ -f "$ROOT/study/requirements.txt" ]]; then REQUIREMENTS+=("$ROOT/study/requirements.txt"); fi
 
 step() { printf '\n==> %s\n' "$*"; }
+
+# ---- Prerequisites, all checked before anything runs: Debian packages libclang-dev (bindgen in
+# fmi-sys, a dev-dependency), libtbb12 (libcosim), valgrind, python3-venv and a C compiler (the
+# valgrind driver); rustfmt and clippy. As root they are installed (apt-get, rustup); otherwise
+# the script stops at once with the one command that installs them.
+prerequisites() {
+    apt=() rust=()
+    for pkg in libclang-dev libtbb12; do
+        dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed' || apt+=("$pkg")
+    done
+    command -v valgrind >/dev/null || apt+=(valgrind)
+    command -v cc >/dev/null || apt+=(gcc libc6-dev)
+    "$PYTHON" -c 'import venv, ensurepip' >/dev/null 2>&1 || apt+=(python3-venv)
+    cargo fmt --version >/dev/null 2>&1 || rust+=(rustfmt)
+    cargo clippy --version >/dev/null 2>&1 || rust+=(clippy)
+}
+prerequisites
+if ((${#apt[@]} + ${#rust[@]})); then
+    apt_cmd="apt-get update && apt-get install -y --no-install-recommends ${apt[*]}"
+    if [[ $(id -u) -ne 0 ]]; then apt_cmd="sudo sh -c '$apt_cmd'"; fi
+    install=()
+    ((${#apt[@]})) && install+=("$apt_cmd")
+    ((${#rust[@]})) && install+=("rustup component add ${rust[*]}")
+    cmd=$(printf ' && %s' "${install[@]}")
+    cmd=${cmd# && }
+    if [[ $(id -u) -ne 0 ]]; then
+        echo "missing prerequisites: $(echo "${apt[*]} ${rust[*]}"); install them with:" >&2
+        echo "  $cmd" >&2
+        exit 1
+    fi
+    step "installing the missing prerequisites: $cmd"
+    DEBIAN_FRONTEND=noninteractive bash -c "$cmd"
+    prerequisites
+    if ((${#apt[@]} + ${#rust[@]})); then
+        echo "still missing after the installation: $(echo "${apt[*]} ${rust[*]}")" >&2
+        exit 1
+    fi
+fi
 
 # ---- Python environment (pinned; reinstalled only when a requirements file changes)
 if [[ ! -x "$VENV/bin/python" ]] || ! "$VENV/bin/python" -c 'import sys' >/dev/null 2>&1; then
@@ -64,7 +104,6 @@ test -f target/fmu/HoistRunaway.ssp || { echo "target/fmu/HoistRunaway.ssp was n
 
 # ---- valgrind memcheck: a C master over the binary inside the FMU
 step "valgrind memcheck: tests/valgrind/driver.c, 100 instances of the FMU's binary"
-command -v valgrind >/dev/null || { echo "valgrind is not installed (Debian package valgrind)" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cc -std=c11 -Wall -Wextra -Werror -O1 -g -o "$work/driver" tests/valgrind/driver.c -ldl -lm

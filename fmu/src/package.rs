@@ -31,6 +31,9 @@ fn entries(library: Vec<u8>, extra: &[(String, String)]) -> Vec<(String, Vec<u8>
             0o644,
         ),
     ];
+    for (name, text) in model_description::FMU_LICENSE_FILES {
+        entries.push((name.to_string(), text.as_bytes().to_vec(), 0o644));
+    }
     for (name, contents) in extra {
         entries.push((
             format!("{EXTRA}/{name}"),
@@ -135,6 +138,9 @@ pub fn unpack_and_check(fmu: &Path, dir: &Path, extra: &[(String, String)]) -> R
             Some(generated::DOCUMENTATION_HTML.as_bytes()),
         ),
     ];
+    for (name, text) in model_description::FMU_LICENSE_FILES {
+        expected.push((name.to_string(), Some(text.as_bytes())));
+    }
     for (name, contents) in extra {
         expected.push((format!("{EXTRA}/{name}"), Some(contents.as_bytes())));
     }
@@ -210,6 +216,8 @@ mod tests {
             std::fs::read_to_string(out.join("modelDescription.xml")).unwrap(),
             generated::MODEL_DESCRIPTION
         );
+        let mit = std::fs::read_to_string(out.join("documentation/licenses/LICENSE-MIT.txt"));
+        assert!(mit.unwrap().starts_with("MIT License"));
         assert!(generated::MODEL_DESCRIPTION.contains(generated::GUID));
         std::fs::remove_dir_all(&dir).unwrap();
     }

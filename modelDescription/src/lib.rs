@@ -25,6 +25,20 @@ pub use xml::{
     to_xml, GENERATION_TOOL,
 };
 
+/// The license texts every FMU of this workspace carries, as (path inside the FMU, text): the
+/// repository's `LICENSE-MIT` and `LICENSE-APACHE` (the crates are `MIT OR Apache-2.0`), under
+/// `documentation/licenses/` as the FMI 2.0 standard recommends.
+pub const FMU_LICENSE_FILES: [(&str, &str); 2] = [
+    (
+        "documentation/licenses/LICENSE-MIT.txt",
+        include_str!("../../LICENSE-MIT"),
+    ),
+    (
+        "documentation/licenses/LICENSE-APACHE.txt",
+        include_str!("../../LICENSE-APACHE"),
+    ),
+];
+
 /// FMI 2.0 base type of a scalar variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VarType {

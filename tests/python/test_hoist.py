@@ -22,6 +22,7 @@ from helpers import REPO
 
 sys.path.insert(0, str(REPO / "examples"))
 import hoist_runaway  # noqa: E402  (examples/hoist_runaway.py)
+from hoist_runaway import ARRESTER, WINCH  # noqa: E402  the SSD's component names
 
 FMU_DIR = REPO / "target" / "fmu"
 HOIST_FMU = FMU_DIR / "HoistWinch.fmu"
@@ -96,6 +97,8 @@ def test_hoist_fmu_layout_and_interface():
         assert sorted(z.namelist()) == [
             "binaries/linux64/HoistWinch.so",
             "documentation/index.html",
+            "documentation/licenses/LICENSE-APACHE.txt",
+            "documentation/licenses/LICENSE-MIT.txt",
             "modelDescription.xml",
         ]
     md = read_model_description(str(HOIST_FMU))
@@ -112,7 +115,7 @@ def test_ssp_holds_the_two_fmus_and_a_schema_valid_ssd(ssp):
     from fmpy.ssp.ssd import read_ssd
 
     ssd = read_ssd(str(ssp), validate=True)  # XSD of SSP 1.0
-    assert [e.name for e in ssd.system.elements] == ["tramcar", "hoist"]
+    assert [e.name for e in ssd.system.elements] == [ARRESTER, WINCH] == ["arrester", "winch"]
     with zipfile.ZipFile(ssp) as z:
         names = set(z.namelist())
         assert names == {"SystemStructure.ssd", "resources/TramcarBrake.fmu", "resources/HoistWinch.fmu"}
@@ -125,14 +128,70 @@ def test_ssp_holds_the_two_fmus_and_a_schema_valid_ssd(ssp):
 def test_ssd_connects_the_coupling_variables(scenario):
     assert sorted(scenario.connections) == sorted(
         [
-            ("tramcar", "tramcar.position", "hoist", "car.position"),
-            ("tramcar", "tramcar.velocity", "hoist", "car.velocity"),
-            ("hoist", "hoistForce", "tramcar", "externalForce"),
+            (ARRESTER, "tramcar.position", WINCH, "car.position"),
+            (ARRESTER, "tramcar.velocity", WINCH, "car.velocity"),
+            (WINCH, "hoistForce", ARRESTER, "externalForce"),
         ]
     )
-    tramcar = scenario.components["tramcar"].parameters
+    tramcar = scenario.components[ARRESTER].parameters
     assert tramcar["tramcar.startPosition"] < 0.0
     assert tramcar["tramcar.initialVelocity"] == 0.0
+
+
+def _ssd_root(ssp: Path):
+    import xml.etree.ElementTree as ET
+
+    with zipfile.ZipFile(ssp) as z:
+        return ET.fromstring(z.read("SystemStructure.ssd"))
+
+
+SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
+SSC = "{http://ssp-standard.org/SSP1/SystemStructureCommon}"
+SSV = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
+OMS = "{https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd}"
+
+
+def test_ssd_carries_the_openmodelica_annotation_on_the_system(ssp):
+    """OMSimulator decides the system's type only from its own annotation on the system
+    (ssd:System/ssd:Annotations/ssc:Annotation[@type="org.openmodelica"]/oms:Annotations/
+    oms:SimulationInformation with a master): without it the import fails with
+    "[NewSystem] internal error". Its pugixml reader matches the prefixed names literally, so the
+    prefix must be `oms`, too. libcosim's OSP annotation on the experiment stays."""
+    root = _ssd_root(ssp)
+    system = root.find(f"{SSD}System")
+    annotations = system.findall(f"{SSD}Annotations/{SSC}Annotation[@type='org.openmodelica']")
+    assert len(annotations) == 1
+    masters = annotations[0].findall(f"{OMS}Annotations/{OMS}SimulationInformation/{OMS}FixedStepMaster")
+    assert len(masters) == 1
+    assert masters[0].get("description") == "oms-ma"
+    assert float(masters[0].get("stepSize")) == 1e-3
+    raw = zipfile.ZipFile(ssp).read("SystemStructure.ssd").decode()
+    assert "<oms:Annotations>" in raw and "<oms:FixedStepMaster " in raw
+    osp = root.findall(f"{SSD}DefaultExperiment/{SSD}Annotations/{SSC}Annotation[@type='com.opensimulationplatform']")
+    assert len(osp) == 1
+    step = osp[0].find("{http://opensimulationplatform.com/SSP/OSPAnnotations}Algorithm/"
+                       "{http://opensimulationplatform.com/SSP/OSPAnnotations}FixedStepAlgorithm")
+    assert float(step.get("baseStepSize")) == float(masters[0].get("stepSize"))
+
+
+def test_no_parameter_or_connector_name_starts_with_its_components_name(ssp):
+    """OMSimulator reads a parameter binding `tramcar.startPosition` of component `tramcar` as
+    the path tramcar -> startPosition ("Unknown signal", and the run silently keeps the default
+    start). So no variable's first name segment may equal its component's name."""
+    root = _ssd_root(ssp)
+    components = root.findall(f"{SSD}System/{SSD}Elements/{SSD}Component")
+    assert {c.get("name") for c in components} == {ARRESTER, WINCH}
+    checked = 0
+    for c in components:
+        names = [k.get("name") for k in c.findall(f"{SSD}Connectors/{SSD}Connector")]
+        names += [p.get("name") for p in c.findall(f".//{SSV}Parameter")]
+        assert names and all(names)
+        clashes = [n for n in names if n.split(".")[0] == c.get("name")]
+        assert clashes == [], f"component {c.get('name')}: {clashes}"
+        checked += len(names)
+    for start, _, end, _ in hoist_runaway.read_scenario(ssp).connections:
+        assert {start, end} <= {ARRESTER, WINCH}
+    assert checked >= 20  # 7 + 8 connectors, 4 + 4 parameters
 
 
 # ---------------------------------------------------------------- the coupled run (fmpy master)
@@ -148,7 +207,7 @@ def test_coupled_run_arrests_the_car(coupled, scenario):
     assert max(c["tramcar.position"]) <= coupled.braking_distance
     assert max(c["tramcar.position"]) == pytest.approx(coupled.braking_distance, rel=1e-6)
     # the car started where the SSD puts it and came down from above the door
-    assert c["tramcar.position"][0] == scenario.components["tramcar"].parameters["tramcar.startPosition"]
+    assert c["tramcar.position"][0] == scenario.components[ARRESTER].parameters["tramcar.startPosition"]
     defaults = _tramcar_defaults()
     assert max(c["ropeForce"]) < defaults["rope.breakingForce"]
     assert coupled.braking_distance < defaults["rope.reserve"]
@@ -166,7 +225,7 @@ def test_hoist_force_pulls_until_the_failure_and_is_zero_after(coupled):
 
 
 def test_car_follows_the_hoist_setpoint_before_the_failure(coupled, scenario):
-    hoist = scenario.components["hoist"].parameters
+    hoist = scenario.components[WINCH].parameters
     setpoint = hoist["hoist.speedSetpoint"]
     tf = coupled.failure_time
     ramp_end = hoist["hoist.rampTime"]
@@ -249,7 +308,7 @@ def test_libcosim_runs_the_ssp_and_agrees_with_the_fmpy_master(ssp, coupled, sce
     # libcosim reads the SSP archive itself: components, parameter bindings, connections
     execution = CosimExecution.from_ssp_file(ssp_path=str(ssp), step_size=1_000_000)  # 1 ms in ns
     index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    assert set(index) == {"tramcar", "hoist"}
+    assert set(index) == {ARRESTER, WINCH}
     refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
     observer = CosimObserver.create_last_value()
     assert execution.add_observer(observer=observer)
@@ -257,10 +316,26 @@ def test_libcosim_runs_the_ssp_and_agrees_with_the_fmpy_master(ssp, coupled, sce
     assert execution.simulate_until(target_time=stop_ns)
     assert execution.status().current_time == stop_ns
 
-    tramcar = index["tramcar"]
-    distance, velocity = observer.last_real_values(tramcar, [refs["tramcar"]["brakingDistance"], refs["tramcar"]["tramcar.velocity"]])
-    (arrested,) = observer.last_boolean_values(tramcar, [refs["tramcar"]["arrested"]])
-    (failed,) = observer.last_boolean_values(index["hoist"], [refs["hoist"]["rope.failed"]])
+    tramcar, arrester = index[ARRESTER], refs[ARRESTER]
+    distance, velocity = observer.last_real_values(tramcar, [arrester["brakingDistance"], arrester["tramcar.velocity"]])
+    (arrested,) = observer.last_boolean_values(tramcar, [arrester["arrested"]])
+    (failed,) = observer.last_boolean_values(index[WINCH], [refs[WINCH]["rope.failed"]])
     assert arrested and failed and velocity == 0.0
     # the same Jacobi coupling at the same step: the same braking distance
     assert _rel(distance, coupled.braking_distance) < 1e-9
+
+
+def test_hoist_readme_libcosim_snippet_prints_the_result(ssp, coupled):
+    """hoist/README.md's libcosim snippet, run as written from the repository root: it is quiet
+    (libcosim's default log level traces every step) and prints the braking distance."""
+    text = (REPO / "hoist" / "README.md").read_text(encoding="utf-8")
+    section = text.split("**libcosim**", 1)[1]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    assert 'ssp_path="target/fmu/HoistRunaway.ssp"' in code
+    proc = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    lines = (proc.stdout + proc.stderr).splitlines()
+    assert len(lines) < 20, f"{len(lines)} lines of output, e.g. {lines[:5]}"
+    expected = f"braking distance {coupled.braking_distance:.3f} m, velocity 0.0 m/s, arrested: True"
+    assert expected in proc.stdout, proc.stdout
+    assert expected in section  # the README says what it prints

@@ -1,5 +1,5 @@
 //! HoistWinch.fmu: modelDescription.xml, binaries/linux64/HoistWinch.so and
-//! documentation/index.html, all taken from `hoist_winch::generated` (the constants the library
+//! documentation/index.html (with the license texts under documentation/licenses/), all taken from `hoist_winch::generated` (the constants the library
 //! was compiled with) and the release cdylib.
 
 use std::path::Path;
@@ -11,7 +11,12 @@ use hoist_winch::variables::MODEL_INFO;
 /// The archive's entries for the shared library `library`.
 fn entries(library: Vec<u8>) -> Vec<Entry> {
     let id = MODEL_INFO.model_identifier;
-    vec![
+    let licenses = model_description::FMU_LICENSE_FILES.map(|(name, text)| Entry {
+        name: name.into(),
+        data: text.as_bytes().to_vec(),
+        mode: 0o644,
+    });
+    let mut entries = vec![
         Entry {
             name: "modelDescription.xml".into(),
             data: generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
@@ -27,7 +32,9 @@ fn entries(library: Vec<u8>) -> Vec<Entry> {
             data: generated::DOCUMENTATION_HTML.as_bytes().to_vec(),
             mode: 0o644,
         },
-    ]
+    ];
+    entries.extend(licenses);
+    entries
 }
 
 /// Writes the FMU at `fmu` with the shared library at `library`, then reads it back and checks
@@ -88,7 +95,9 @@ mod tests {
             [
                 "modelDescription.xml",
                 "binaries/linux64/HoistWinch.so",
-                "documentation/index.html"
+                "documentation/index.html",
+                "documentation/licenses/LICENSE-MIT.txt",
+                "documentation/licenses/LICENSE-APACHE.txt"
             ]
         );
         assert_eq!(entries[1].1, body);

@@ -42,7 +42,8 @@ pub struct System {
     pub connections: &'static [Connection],
     pub start_time: f64,
     pub stop_time: f64,
-    /// The co-simulation step suggested to libcosim (OSP annotation), s.
+    /// The co-simulation step suggested to libcosim (OSP annotation) and OMSimulator (its
+    /// `org.openmodelica` annotation), s.
     pub step_size: f64,
 }
 
@@ -56,7 +57,7 @@ pub const HOIST_RUNAWAY: System = System {
                   the car runs away, hits the intercepting door and is arrested by TramcarBrake",
     components: &[
         Component {
-            name: "tramcar",
+            name: "arrester",
             fmu: "TramcarBrake.fmu",
             connectors: &[
                 "externalForce",
@@ -75,7 +76,7 @@ pub const HOIST_RUNAWAY: System = System {
             ],
         },
         Component {
-            name: "hoist",
+            name: "winch",
             fmu: "HoistWinch.fmu",
             connectors: &[
                 "car.position",
@@ -96,9 +97,9 @@ pub const HOIST_RUNAWAY: System = System {
         },
     ],
     connections: &[
-        ("tramcar", "tramcar.position", "hoist", "car.position"),
-        ("tramcar", "tramcar.velocity", "hoist", "car.velocity"),
-        ("hoist", "hoistForce", "tramcar", "externalForce"),
+        ("arrester", "tramcar.position", "winch", "car.position"),
+        ("arrester", "tramcar.velocity", "winch", "car.velocity"),
+        ("winch", "hoistForce", "arrester", "externalForce"),
     ],
     start_time: 0.0,
     stop_time: 20.0,
@@ -190,6 +191,20 @@ pub fn ssd_xml(system: &System, models: &[&FmiModelDescription]) -> Result<Strin
             return Err(format!("{b}.{bc} is fed twice"));
         }
         fed.push((b, bc));
+    }
+
+    // OMSimulator reads a binding or connector name whose first segment is the component's
+    // name as a path from the system ("arrester.x" of component `arrester` is variable `x`), so
+    // a component must not share its name with the first segment of any of its variables.
+    for c in system.components {
+        let mut names = c.connectors.iter().chain(c.parameters.iter().map(|(n, _)| n));
+        if let Some(n) = names.find(|n| n.split('.').next() == Some(c.name)) {
+            return Err(format!(
+                "component `{}` has the variable `{n}` that starts with its name: \
+                 OMSimulator would read it as a path; rename the component",
+                c.name
+            ));
+        }
     }
 
     let mut units: Vec<(String, model_description::schema::BaseUnit)> = Vec::new();
@@ -297,7 +312,23 @@ pub fn ssd_xml(system: &System, models: &[&FmiModelDescription]) -> Result<Strin
         )
         .unwrap();
     }
-    w.push_str("    </ssd:Connections>\n  </ssd:System>\n");
+    w.push_str("    </ssd:Connections>\n");
+    // OMSimulator takes the kind of a system only from its own vendor annotation on the system
+    // (Model::getSystemType; without it the import fails with "[NewSystem] internal error"):
+    // a weakly coupled (co-simulation) system with its fixed-step master `oms-ma`. Other SSP
+    // tools skip annotations of other types; libcosim reads the OSP one below.
+    writeln!(
+        w,
+        "    <ssd:Annotations>\n      \
+         <ssc:Annotation type=\"org.openmodelica\" \
+         xmlns:oms=\"https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd\">\n        \
+         <oms:Annotations>\n          <oms:SimulationInformation>\n            \
+         <oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{}\" relativeTolerance=\"0.0001\"/>\n          \
+         </oms:SimulationInformation>\n        </oms:Annotations>\n      \
+         </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:System>",
+        num(system.step_size)
+    )
+    .unwrap();
     if !units.is_empty() {
         w.push_str("  <ssd:Units>\n");
         for (name, b) in &units {
@@ -420,7 +451,7 @@ mod tests {
         let (t, h) = (tramcar_md(), hoist_md());
         let ssd = ssd_xml(&HOIST_RUNAWAY, &[&t, &h]).unwrap();
         assert!(ssd.contains(
-            r#"<ssd:Connection startElement="hoist" startConnector="hoistForce" endElement="tramcar" endConnector="externalForce"/>"#
+            r#"<ssd:Connection startElement="winch" startConnector="hoistForce" endElement="arrester" endConnector="externalForce"/>"#
         ));
         assert!(ssd.contains(r#"<ssv:Parameter name="tramcar.startPosition"><ssv:Real value="-20.0"/></ssv:Parameter>"#));
         assert!(ssd.contains(
@@ -432,6 +463,42 @@ mod tests {
         // each unit once, though both FMUs use N, m and m/s
         assert_eq!(ssd.matches(r#"<ssc:Unit name="N">"#).count(), 1);
         assert!(ssd.contains(r#"<ssd:DefaultExperiment startTime="0.0" stopTime="20.0">"#));
+        // OMSimulator's annotation on the system, and libcosim's on the experiment
+        let system_end = ssd.find("</ssd:System>").unwrap();
+        let oms = ssd.find(r#"<ssc:Annotation type="org.openmodelica""#).unwrap();
+        assert!(oms < system_end && ssd[..oms].contains("</ssd:Connections>"));
+        assert!(ssd.contains(
+            r#"<oms:FixedStepMaster description="oms-ma" stepSize="0.001" relativeTolerance="0.0001"/>"#
+        ));
+        assert!(ssd[system_end..].contains(r#"<osp:FixedStepAlgorithm baseStepSize="0.001"/>"#));
+    }
+
+    #[test]
+    fn a_component_named_like_the_first_segment_of_its_variables_is_refused() {
+        let (t, h) = (tramcar_md(), hoist_md());
+        let components = &[
+            Component {
+                name: "tramcar",
+                ..HOIST_RUNAWAY.components[0]
+            },
+            HOIST_RUNAWAY.components[1],
+        ];
+        let leaked: &'static [Component] = Box::leak(Box::new(*components));
+        let connections: Vec<Connection> = HOIST_RUNAWAY
+            .connections
+            .iter()
+            .map(|&(a, ac, b, bc)| {
+                let rename = |e: &'static str| if e == "arrester" { "tramcar" } else { e };
+                (rename(a), ac, rename(b), bc)
+            })
+            .collect();
+        let system = System {
+            components: leaked,
+            connections: Box::leak(connections.into_boxed_slice()),
+            ..HOIST_RUNAWAY
+        };
+        let e = ssd_xml(&system, &[&t, &h]).unwrap_err();
+        assert!(e.contains("`tramcar.position` that starts with its name"), "{e}");
     }
 
     #[test]
@@ -440,7 +507,7 @@ mod tests {
         let bad = |system: &System| ssd_xml(system, &[&t, &h]).unwrap_err();
 
         let mut connections = HOIST_RUNAWAY.connections.to_vec();
-        connections.push(("hoist", "car.position", "tramcar", "externalForce"));
+        connections.push(("winch", "car.position", "arrester", "externalForce"));
         let leaked: &'static [Connection] = Box::leak(connections.into_boxed_slice());
         let e = bad(&System {
             connections: leaked,
@@ -449,7 +516,7 @@ mod tests {
         assert!(e.contains("car.position"), "{e}");
 
         let e = bad(&System {
-            connections: &[("tramcar", "tramcar.position", "hoist", "car.velocity")],
+            connections: &[("arrester", "tramcar.position", "winch", "car.velocity")],
             ..HOIST_RUNAWAY
         });
         assert!(e.contains("type or unit differ"), "{e}");
@@ -471,7 +538,7 @@ mod tests {
         assert!(e.contains("not a parameter"), "{e}");
 
         let e = bad(&System {
-            connections: &[("tramcar", "tramcar.jerk", "hoist", "car.position")],
+            connections: &[("arrester", "tramcar.jerk", "winch", "car.position")],
             ..HOIST_RUNAWAY
         });
         assert!(
