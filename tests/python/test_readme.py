@@ -66,22 +66,53 @@ def test_readme_names_the_two_commands():
     assert "scripts/test.sh" in text
 
 
-def test_readme_fmpy_example_runs(fmu_path, tmp_path):
-    """The README's fmpy example is real code: run it (matplotlib without a display) on the built FMU."""
+def _fmpy_section_code_blocks() -> list[str]:
     text = (REPO / "README.md").read_text(encoding="utf-8")
-    section = text.split("## Using the FMU from Python (fmpy)", 1)[1]
-    code = section.split("```python\n", 1)[1].split("```", 1)[0]
-    assert "simulate_fmu" in code and "start_values" in code and "plt." in code
-    code = code.replace('"target/fmu/TramcarBrake.fmu"', repr(str(fmu_path)))
-    proc = subprocess.run(
-        [sys.executable, "-c", code],
-        cwd=tmp_path,
+    section = text.split("## Using the FMU from Python (fmpy)", 1)[1].split("\n## ", 1)[0]
+    return [block.split("```", 1)[0] for block in section.split("```python\n")[1:]]
+
+
+def _run_as_written(code: str, fmu_path, cwd):
+    """The snippet saved as a file and run as the README says, from a directory that is not the
+    repository root, with the FMU's path as its argument."""
+    script = cwd / "snippet.py"
+    script.write_text(code, encoding="utf-8")
+    return subprocess.run(
+        [sys.executable, str(script), str(fmu_path)],
+        cwd=cwd,
         capture_output=True,
         text=True,
         timeout=300,
         env={**os.environ, "MPLBACKEND": "Agg"},
     )
+
+
+def test_readme_fmpy_example_runs(fmu_path, tmp_path):
+    """The README's fmpy example is real code: run it as written (matplotlib without a display)
+    on the built FMU, from outside the repository."""
+    text = (REPO / "README.md").read_text(encoding="utf-8")
+    assert "python3 -m pip install fmpy==0.3.32 matplotlib==3.11.2" in text
+    pins = (REPO / "tests" / "python" / "requirements.txt").read_text()
+    assert "fmpy==0.3.32" in pins and "matplotlib==3.11.2" in pins  # the install line's versions
+    code = _fmpy_section_code_blocks()[0]
+    assert "simulate_fmu" in code and "start_values" in code and "plt." in code
+    proc = _run_as_written(code, fmu_path, tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "arrested: True" in proc.stdout, proc.stdout
     png = tmp_path / "braking.png"
     assert png.is_file() and png.stat().st_size > 1000
+
+
+def test_readme_external_force_example_runs(fmu_path, tmp_path):
+    """The externalForce example (numpy imported): the car is held at rest by the force until
+    2 s, then runs down 20 m to the door and is arrested."""
+    blocks = _fmpy_section_code_blocks()
+    assert len(blocks) == 2
+    code = blocks[1]
+    assert "import numpy as np" in code and "input=" in code
+    proc = _run_as_written(code, fmu_path, tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    m = re.search(r"position at 1.99 s (\S+) m, braking distance (\S+) m, arrested: (\w+)", proc.stdout)
+    assert m, proc.stdout
+    assert float(m.group(1)) == -20.0  # held at rest by the hoist force
+    assert float(m.group(2)) > 1.0 and m.group(3) == "True"
