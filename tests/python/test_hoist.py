@@ -180,7 +180,6 @@ def test_no_parameter_or_connector_name_starts_with_its_components_name(ssp):
     start). So no variable's first name segment may equal its component's name."""
     root = _ssd_root(ssp)
     components = root.findall(f"{SSD}System/{SSD}Elements/{SSD}Component")
-    assert {c.get("name") for c in components} == {ARRESTER, WINCH}
     checked = 0
     for c in components:
         names = [k.get("name") for k in c.findall(f"{SSD}Connectors/{SSD}Connector")]
@@ -189,6 +188,7 @@ def test_no_parameter_or_connector_name_starts_with_its_components_name(ssp):
         clashes = [n for n in names if n.split(".")[0] == c.get("name")]
         assert clashes == [], f"component {c.get('name')}: {clashes}"
         checked += len(names)
+    assert {c.get("name") for c in components} == {ARRESTER, WINCH}
     for start, _, end, _ in hoist_runaway.read_scenario(ssp).connections:
         assert {start, end} <= {ARRESTER, WINCH}
     assert checked >= 20  # 7 + 8 connectors, 4 + 4 parameters

@@ -197,7 +197,10 @@ pub fn ssd_xml(system: &System, models: &[&FmiModelDescription]) -> Result<Strin
     // name as a path from the system ("arrester.x" of component `arrester` is variable `x`), so
     // a component must not share its name with the first segment of any of its variables.
     for c in system.components {
-        let mut names = c.connectors.iter().chain(c.parameters.iter().map(|(n, _)| n));
+        let mut names = c
+            .connectors
+            .iter()
+            .chain(c.parameters.iter().map(|(n, _)| n));
         if let Some(n) = names.find(|n| n.split('.').next() == Some(c.name)) {
             return Err(format!(
                 "component `{}` has the variable `{n}` that starts with its name: \
@@ -465,7 +468,9 @@ mod tests {
         assert!(ssd.contains(r#"<ssd:DefaultExperiment startTime="0.0" stopTime="20.0">"#));
         // OMSimulator's annotation on the system, and libcosim's on the experiment
         let system_end = ssd.find("</ssd:System>").unwrap();
-        let oms = ssd.find(r#"<ssc:Annotation type="org.openmodelica""#).unwrap();
+        let oms = ssd
+            .find(r#"<ssc:Annotation type="org.openmodelica""#)
+            .unwrap();
         assert!(oms < system_end && ssd[..oms].contains("</ssd:Connections>"));
         assert!(ssd.contains(
             r#"<oms:FixedStepMaster description="oms-ma" stepSize="0.001" relativeTolerance="0.0001"/>"#
@@ -498,7 +503,10 @@ mod tests {
             ..HOIST_RUNAWAY
         };
         let e = ssd_xml(&system, &[&t, &h]).unwrap_err();
-        assert!(e.contains("`tramcar.position` that starts with its name"), "{e}");
+        assert!(
+            e.contains("`tramcar.position` that starts with its name"),
+            "{e}"
+        );
     }
 
     #[test]
