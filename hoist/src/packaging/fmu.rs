@@ -1,6 +1,7 @@
-//! HoistWinch.fmu: modelDescription.xml, binaries/linux64/HoistWinch.so and
-//! documentation/index.html (with the license texts under documentation/licenses/), all taken from `hoist_winch::generated` (the constants the library
-//! was compiled with) and the release cdylib.
+//! HoistWinch.fmu: modelDescription.xml, binaries/linux64/HoistWinch.so,
+//! documentation/index.html and the license texts under documentation/licenses/, taken from
+//! `hoist_winch::generated` (the constants the library was compiled with),
+//! `model_description::FMU_LICENSE_FILES` and the release cdylib.
 
 use std::path::Path;
 
