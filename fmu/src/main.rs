@@ -3,7 +3,8 @@
 //! `cargo run --release -p fmu` builds the FMU library in release (`cargo build --release --lib
 //! -p tramcar_brake`), runs the DefaultExperiment through it for the FMI Cross-Check reference
 //! result, writes `target/fmu/TramcarBrake.fmu` (modelDescription.xml,
-//! binaries/linux64/TramcarBrake.so, documentation/index.html, and the cross-check files
+//! binaries/linux64/TramcarBrake.so, documentation/index.html, the license texts
+//! documentation/licenses/LICENSE-MIT.txt and LICENSE-APACHE.txt, and the cross-check files
 //! extra/TramcarBrake_ref.csv, _ref.opt, _in.csv) with `target/fmu/modelDescription.xml` and
 //! the cross-check files beside it, unpacks the FMU again and runs the default scenario through
 //! its binary with the FMI 2.0 C functions, printing the figures an engineer looks at.
