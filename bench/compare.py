@@ -1,6 +1,6 @@
 """Speed and accuracy of the FMU against the SciPy model an engineer would write, in one process.
 
-    .venv-bench/bin/python bench/compare.py [--fmu target/fmu/TramcarBrake.fmu] [--quick]
+    .venv/bin/python bench/compare.py [--fmu target/fmu/TramcarBrake.fmu] [--quick] [--json FILE]
 
 Measures, on this machine and in this one Python process:
 1. accuracy against a tight-tolerance run (ours at rtol 1e-12): ours at the default tolerance,
@@ -14,7 +14,7 @@ Measures, on this machine and in this one Python process:
    FMU2Slave doStep loop, against the native time per fmi2DoStep from bench/fmi_native.csv
    (`cargo bench --bench fmi_native`), i.e. the FMU's own share of fmpy's time per step.
 
-Writes bench/compare_results.json and prints Markdown tables (pasted into BENCHMARKS.md).
+Writes out/bench/compare_results.json (or --json FILE) and prints Markdown tables (pasted into BENCHMARKS.md).
 """
 
 import argparse
@@ -93,8 +93,8 @@ def rel(a, b):
     return abs(a - b) / abs(b)
 
 
-def native_csv():
-    path = ROOT / "bench" / "fmi_native.csv"
+def native_csv(path):
+    path = Path(path)
     if not path.exists():
         return None, None
     with open(path) as f:
@@ -106,7 +106,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--fmu", default=str(ROOT / "target" / "fmu" / "TramcarBrake.fmu"))
     ap.add_argument("--quick", action="store_true", help="fewer tolerances and repetitions")
-    ap.add_argument("--json", default=str(ROOT / "bench" / "compare_results.json"))
+    ap.add_argument("--json", default=str(ROOT / "out" / "bench" / "compare_results.json"),
+                    help="where to write the results (bench/run_all.sh --regenerate: bench/compare_results.json)")
+    ap.add_argument("--native-csv", default=str(ROOT / "bench" / "fmi_native.csv"),
+                    help="the native C-ABI timings (cargo bench --bench fmi_native)")
     args = ap.parse_args()
 
     res = {
@@ -291,7 +294,7 @@ def run(args, res, ours, unzipdir, md):
             print(f"| {name} | {h:g} s | {t * 1e3:.1f} ms | {t / n * 1e6:.2f} µs |")
     res["fmpy"] = fm
 
-    native, stamp = native_csv()
+    native, stamp = native_csv(args.native_csv)
     res["native"] = native
     if native:
         nat = float(native["do_step_1e-3_run_mean"]["ns_per_call"])

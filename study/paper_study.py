@@ -27,7 +27,7 @@ import pandas as pd  # noqa: E402
 import tramcar_analysis as an  # noqa: E402
 import tramcar_figures as figs  # noqa: E402
 from tramcar_report import write_report  # noqa: E402
-from tramcar_runs import arrival_at_door, run_cases, start_values_of  # noqa: E402
+from tramcar_runs import arrival_at_door, run_cases, run_final, start_values_of  # noqa: E402
 
 REPO = HERE.parent
 DEFAULT_FMU = REPO / "target" / "fmu" / "TramcarBrake.fmu"
@@ -141,13 +141,6 @@ def run_study(args: argparse.Namespace) -> dict:
     samples = None
     if args.samples > 0:
         samples = an.sample_tolerances({**nominal, "tramcar.mass": mc_mass}, args.samples, tolerances, args.seed)
-        for i, row in samples.iterrows():
-            cases.append({
-                "key": ("mc", i),
-                "start_values": {**base, **row.to_dict(), "tramcar.initialVelocity": mc_velocity,
-                                 "tramcar.startPosition": 0.0},
-                "stop_time": STOP_TIME, "output_interval": 0.1, "series": [],
-            })
     field_df = None
     if args.field:
         field_df = an.read_field(args.field)
@@ -163,6 +156,15 @@ def run_study(args: argparse.Namespace) -> dict:
 
     results = run_cases(fmu, cases, workers=args.workers, scheduler=args.scheduler,
                         progress=not args.no_progress, desc="TramcarBrake.fmu")
+    mc_results = None
+    if samples is not None:
+        # Final values only: the fast path (one FMU instance per worker, one fmi2DoStep per run).
+        mc_fixed = {**base, "tramcar.initialVelocity": mc_velocity, "tramcar.startPosition": 0.0}
+        mc_fixed = {k: v for k, v in mc_fixed.items() if k not in samples.columns}
+        mc_names = list(samples.columns) + list(mc_fixed)
+        mc_values = np.column_stack([samples.to_numpy(float)] + [np.full(len(samples), float(v)) for v in mc_fixed.values()])
+        mc_results = run_final(fmu, mc_names, mc_values, STOP_TIME, workers=args.workers, scheduler=args.scheduler,
+                               progress=not args.no_progress, desc="Monte-Carlo")
     by_key = {r["key"]: r for r in results}
 
     # ---------------------------------------------------------------- grid, ANOVA, range
@@ -225,7 +227,9 @@ def run_study(args: argparse.Namespace) -> dict:
     figs.distance_vs_time(series, masses, velocities, out / "fig6_distance_time.png")
     figs.distance_vs_velocity(grid, out / "fig7_distance_velocity.png")
     figs.distance_vs_mass(grid, out / "fig8_distance_mass.png")
-    figs.rope_force_vs_time(series, masses, velocities, breaking, limits.safety_factor, out / "rope_force_time.png")
+    peaks = {(m, v): by_key[("grid", m, v)]["peakRopeForce"] for m in masses for v in velocities}
+    figs.rope_force_vs_time(series, masses, velocities, breaking, limits.safety_factor, out / "rope_force_time.png",
+                            peaks=peaks)
     figs.design_table(design, limits, breaking, out / "design_check.png")
 
     # ---------------------------------------------------------------- run-up
@@ -259,7 +263,7 @@ def run_study(args: argparse.Namespace) -> dict:
     mc_table = None
     mc_pass = None
     if samples is not None:
-        res = pd.DataFrame([by_key[("mc", i)] for i in samples.index])
+        res = mc_results
         mc = samples.copy()
         mc["tramcar.initialVelocity"] = mc_velocity
         for k in ("brakingDistance", "peakRopeForce", "arrestTime", "arrested", "rope.broken", "rope.exhausted",
@@ -318,7 +322,7 @@ def run_study(args: argparse.Namespace) -> dict:
         "fmu_name": fmu.name, "fmu_sha256": hashlib.sha256(fmu_bytes).hexdigest(),
         "guid": read_model_description(str(fmu)).guid,
         "quick": bool(args.quick), "masses": masses, "velocities": velocities,
-        "n_runs": len(cases), "backend": f"Dask scheduler {args.scheduler}" if args.scheduler
+        "n_runs": len(cases) + args.samples, "backend": f"Dask scheduler {args.scheduler}" if args.scheduler
         else f"a local process pool of {args.workers}",
         "stop_time": STOP_TIME, "output_interval": plan["output_interval"], "overrides": overrides,
         "grid": grid, "anova": anova, "range": rng_table, "R_mass": R_mass, "R_velocity": R_velocity,

@@ -10,6 +10,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
@@ -94,28 +95,50 @@ def distance_vs_mass(grid: pd.DataFrame, path: Path) -> Path:
 
 
 def rope_force_vs_time(
-    series: dict, masses: Sequence[float], velocities: Sequence[float], breaking_force: float, safety: float, path: Path
+    series: dict, masses: Sequence[float], velocities: Sequence[float], breaking_force: float, safety: float, path: Path,
+    peaks: dict | None = None,
 ) -> Path:
     """Rope tension against time: every mass at the highest velocity, every velocity at the
-    highest mass."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    highest mass. The curves are the FMU's samples at the output interval, which can miss the top of
+    the first, sharp tension peak; `peaks[(m, v)]` (the FMU's exact `peakRopeForce`) is drawn as a
+    marker at the time of the highest sample and given in the legend, so that the figure agrees with
+    the tables (the design check uses `peakRopeForce`)."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.4), sharey=True)
     v_top, m_top = max(velocities), max(masses)
     t_end = max(_arrest_horizon(series[(m, v)]) for m in masses for v in velocities)
+    limit = breaking_force / safety / 1e3
+
+    def draw(ax, key, label):
+        s = series[key]
+        t, f = np.asarray(s["time"], float), np.asarray(s["ropeForce"], float) / 1e3
+        (line,) = ax.plot(t, f, lw=1.2)
+        peak = peaks.get(key) if peaks else None
+        if peak is None:
+            line.set_label(label)
+            return
+        k = int(np.argmax(f))
+        p = peak / 1e3
+        over = p > limit
+        ax.plot([t[k]], [p], marker="v" if not over else "X", ms=7, color=line.get_color(), mec="k", mew=0.6,
+                zorder=5)
+        line.set_label(f"{label}: peak {p:.1f} kN{' > limit' if over else ''}")
+
     for m in masses:
-        s = series[(m, v_top)]
-        a1.plot(s["time"], np.asarray(s["ropeForce"]) / 1e3, label=f"{m:g} kg")
+        draw(a1, (m, v_top), f"{m:g} kg")
     for v in velocities:
-        s = series[(m_top, v)]
-        a2.plot(s["time"], np.asarray(s["ropeForce"]) / 1e3, label=f"{v:g} m/s")
+        draw(a2, (m_top, v), f"{v:g} m/s")
     for ax, title in ((a1, f"every mass at {v_top:g} m/s"), (a2, f"every velocity at {m_top:g} kg")):
-        ax.axhline(breaking_force / safety / 1e3, color="r", ls="--", lw=1, label=f"breaking force / {safety:g}")
+        ax.axhline(limit, color="r", ls="--", lw=1, label=f"breaking force / {safety:g} = {limit:.0f} kN")
         ax.set_xlim(0, t_end)
         ax.set_xlabel("time after impact [s]")
         ax.set_title(title)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7.5, loc="upper right")
+    top = max([limit] + [p / 1e3 for p in (peaks or {}).values()])
+    a1.set_ylim(-2, top * 1.55)  # room for the legend above the curves
     a1.set_ylabel("tension of one braking rope [kN]")
-    fig.suptitle("Braking-rope tension against time (FMU ropeForce)")
+    fig.suptitle("Braking-rope tension against time (FMU ropeForce every output interval; "
+                 "markers: the exact peakRopeForce, X above the limit)", fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -203,6 +226,7 @@ def montecarlo(samples: pd.DataFrame, breaking_force: float, safety: float, limi
     a2.set_xlabel("peak rope force [kN]")
     for ax in (a1, a2):
         ax.set_ylabel("samples")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.grid(alpha=0.3)
     fig.suptitle(f"Monte-Carlo over tolerances, {len(samples)} FMU runs (dashed: limits)")
     fig.tight_layout()
@@ -219,5 +243,89 @@ def field(df: pd.DataFrame, path: Path) -> Path:
     ax.set_ylabel("FMU braking distance [m]")
     ax.set_title("Field comparison")
     ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------- the reliability study
+def reliability_distributions(samples: pd.DataFrame, limits, breaking_force: float, path: Path) -> Path:
+    """Histograms of the braking distance, the peak rope force and the peak deceleration of every
+    sample, with the limits (dashed) and the share of samples beyond each."""
+    n = len(samples)
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    panels = [
+        ("brakingDistance", 1.0, "braking distance [m]", limits.braking_distance_max, ">"),
+        ("peakRopeForce", 1e-3, "peak rope force [kN]", breaking_force / limits.rope_safety_factor_min / 1e3, ">"),
+        ("peakDeceleration", 1.0, "peak deceleration [m/s²]", limits.peak_deceleration_max, ">"),
+    ]
+    for ax, (col, scale, label, limit, _) in zip(axes, panels):
+        x = samples[col].to_numpy(float) * scale
+        x = x[np.isfinite(x)]
+        ax.hist(x, bins=min(60, max(10, int(np.sqrt(max(len(x), 1))))), color="C0", alpha=0.85)
+        share = float(np.mean(x > limit)) if len(x) else float("nan")
+        ax.axvline(limit, color="r", ls="--", lw=1.2)
+        ax.text(0.98, 0.95, f"limit {limit:.4g}\n{100 * share:.3g} % beyond", transform=ax.transAxes, ha="right",
+                va="top", fontsize=8, color="r", bbox={"fc": "white", "ec": "none", "alpha": 0.8})
+        ax.set_xlabel(label)
+        ax.set_ylabel("samples")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"Distributions over {n} FMU runs (dashed: limits; peak rope force limit: the smallest "
+                 "breaking force / safety factor)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def convergence(conv: pd.DataFrame, texts: dict, path: Path) -> Path:
+    """The running estimate of every failure probability and its confidence band against the
+    number of samples (log scale)."""
+    modes = list(dict.fromkeys(conv["failure_mode"]))
+    cols = 3
+    rows = int(np.ceil(len(modes) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.1 * rows), squeeze=False)
+    for k, mode in enumerate(modes):
+        ax = axes[k // cols][k % cols]
+        c = conv[conv["failure_mode"] == mode]
+        ax.fill_between(c["samples"], c["ci_low"], c["ci_high"], color="C0", alpha=0.25, lw=0, label="interval")
+        ax.plot(c["samples"], c["probability"], color="C0", lw=1.4, label="estimate")
+        ax.set_xscale("log")
+        ax.set_ylim(bottom=0)
+        ax.set_title(f"{mode}\n({texts.get(mode, '')})", fontsize=8)
+        ax.set_xlabel("samples")
+        ax.set_ylabel("probability")
+        ax.grid(alpha=0.3, which="both")
+        last = c.iloc[-1]
+        ax.text(0.98, 0.95, f"{last['probability']:.3g}\n[{last['ci_low']:.3g}, {last['ci_high']:.3g}]",
+                transform=ax.transAxes, ha="right", va="top", fontsize=8)
+    for k in range(len(modes), rows * cols):
+        axes[k // cols][k % cols].axis("off")
+    axes[0][0].legend(fontsize=7, loc="center right")
+    fig.suptitle("Convergence of the failure probabilities (band: confidence interval)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def sobol_bars(sobol: pd.DataFrame, path: Path) -> Path:
+    """First- and total-order Sobol indices with their intervals, one panel per envelope and
+    output."""
+    groups = list(sobol.groupby(["envelope", "output"], sort=False))
+    cols = min(3, len(groups))
+    rows = int(np.ceil(len(groups) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, 3.6 * rows), squeeze=False)
+    for k, ((env, out), t) in enumerate(groups):
+        ax = axes[k // cols][k % cols]
+        t = t.sort_values("ST", ascending=True)
+        y = np.arange(len(t))
+        ax.barh(y - 0.2, t["S1"], 0.4, xerr=t["S1_conf"], label="first order S1", color="C0", capsize=2)
+        ax.barh(y + 0.2, t["ST"], 0.4, xerr=t["ST_conf"], label="total order ST", color="C1", capsize=2)
+        ax.set_yticks(y, [p.replace("absorber.", "abs.") for p in t["parameter"]], fontsize=8)
+        ax.set_xlim(min(0.0, float((t["S1"] - t["S1_conf"]).min())) - 0.02, 1.05)
+        ax.set_title(f"{out} ({env})", fontsize=9)
+        ax.grid(alpha=0.3, axis="x")
+        ax.set_xlabel("Sobol index")
+    for k in range(len(groups), rows * cols):
+        axes[k // cols][k % cols].axis("off")
+    axes[0][0].legend(fontsize=7, loc="lower right")
+    fig.suptitle("Global sensitivity (SALib Sobol; bars: 95 % bootstrap intervals)", fontsize=10)
     fig.tight_layout()
     return _save(fig, path)

@@ -12,6 +12,14 @@ A case is a plain dict (picklable):
 
 and its result is a dict with the final value of every recorded output, the calculated
 parameters read after initialization, and (if asked for) the time series.
+
+The fast path (`FastRunner`, `run_final`) is for every study that needs only final values
+(Monte-Carlo, reliability, sensitivity, design checks): one `fmpy.fmi2.FMU2Slave` per worker
+(per thread), instantiated once; per case `fmi2Reset`, `fmi2SetupExperiment`, the parameters set,
+`fmi2Enter/ExitInitializationMode`, ONE `fmi2DoStep` from 0 to the stop time (the FMU's results do
+not depend on the communication step) and one `fmi2GetReal` / `fmi2GetBoolean` of the final
+outputs. Cases are rows of a float array (one column per parameter), results rows of a float array
+(one column per name of `FAST_OUTPUTS`; Booleans as 0.0 / 1.0).
 """
 
 from __future__ import annotations
@@ -152,6 +160,193 @@ def run_case(ref: FmuRef, case: dict) -> dict:
     return out
 
 
+# ---------------------------------------------------------------- the fast path (final values only)
+FAST_OUTPUTS = list(dict.fromkeys(FINAL_OUTPUTS + CALCULATED))
+_LOCAL = threading.local()  # per thread: sha256 -> FastRunner (an FMU instance is not shared)
+
+
+class FastRunner:
+    """One FMU2Slave, instantiated once, that runs case after case to its stop time in one step.
+
+    `run(names, values, stop_times)`: `values[i, j]` is parameter `names[j]` of case i (Integer
+    parameters must hold integral values); every parameter not named keeps the FMU's own start
+    value (`fmi2Reset` restores them before each case). Returns an array of shape
+    (len(values), len(outputs)).
+    """
+
+    def __init__(self, unzipdir: str, md, outputs: Sequence[str] = FAST_OUTPUTS):
+        import ctypes
+
+        from fmpy.fmi2 import FMU2Slave
+
+        self._ct = ctypes
+        self.md = md
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName="fast")
+        self.slave.instantiate()
+        self.outputs = list(outputs)
+        self._real_out = [i for i, n in enumerate(self.outputs) if self.variables[n].type == "Real"]
+        self._bool_out = [i for i, n in enumerate(self.outputs) if self.variables[n].type == "Boolean"]
+        if len(self._real_out) + len(self._bool_out) != len(self.outputs):
+            raise ValueError("FastRunner reads Real and Boolean outputs only")
+        self._vr_real_out = self._vrs([self.outputs[i] for i in self._real_out])
+        self._vr_bool_out = self._vrs([self.outputs[i] for i in self._bool_out])
+        self._real_buf = (ctypes.c_double * len(self._real_out))()
+        self._bool_buf = (ctypes.c_int * len(self._bool_out))()
+        self._real_view = np.ctypeslib.as_array(self._real_buf)
+        self._bool_view = np.ctypeslib.as_array(self._bool_buf)
+
+    def _vrs(self, names):
+        return (self._ct.c_uint * len(names))(*[self.variables[n].valueReference for n in names])
+
+    def run(self, names: Sequence[str], values: np.ndarray, stop_times) -> np.ndarray:
+        ct = self._ct
+        values = np.atleast_2d(np.asarray(values, dtype=float))
+        n = len(values)
+        stops = np.broadcast_to(np.asarray(stop_times, dtype=float), (n,))
+        kinds = []
+        for name in names:
+            var = self.variables.get(name)
+            if var is None or var.causality not in ("parameter", "input"):
+                raise KeyError(f"{name!r} is not a parameter or input of the FMU")
+            if var.type not in ("Real", "Integer"):
+                raise TypeError(f"{name}: only Real and Integer parameters can be varied")
+            kinds.append(var.type)
+        real_cols = [j for j, k in enumerate(kinds) if k == "Real"]
+        int_cols = [j for j, k in enumerate(kinds) if k == "Integer"]
+        if int_cols and np.any(values[:, int_cols] != np.round(values[:, int_cols])):
+            raise ValueError("Integer parameters must be given integral values")
+        vr_real, vr_int = self._vrs([names[j] for j in real_cols]), self._vrs([names[j] for j in int_cols])
+        real_in, int_in = (ct.c_double * len(real_cols))(), (ct.c_int * len(int_cols))()
+        real_rows = values[:, real_cols].tolist()
+        int_rows = values[:, int_cols].astype(int).tolist()
+        s = self.slave
+        c = s.component
+        out = np.empty((n, len(self.outputs)))
+        nr, ni = len(real_cols), len(int_cols)
+        nro, nbo = len(self._real_out), len(self._bool_out)
+        for i in range(n):
+            stop = float(stops[i])
+            s.fmi2Reset(c)
+            s.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, stop)
+            if nr:
+                real_in[:] = real_rows[i]
+                s.fmi2SetReal(c, vr_real, nr, real_in)
+            if ni:
+                int_in[:] = int_rows[i]
+                s.fmi2SetInteger(c, vr_int, ni, int_in)
+            s.fmi2EnterInitializationMode(c)
+            s.fmi2ExitInitializationMode(c)
+            s.fmi2DoStep(c, 0.0, stop, 1)
+            s.fmi2GetReal(c, self._vr_real_out, nro, self._real_buf)
+            s.fmi2GetBoolean(c, self._vr_bool_out, nbo, self._bool_buf)
+            row = out[i]
+            row[self._real_out] = self._real_view
+            row[self._bool_out] = self._bool_view != 0
+        return out
+
+
+def fast_runner(ref: FmuRef) -> FastRunner:
+    """This thread's FastRunner for the FMU `ref` (created, and the FMU instantiated, once)."""
+    cache = getattr(_LOCAL, "runners", None)
+    if cache is None:
+        cache = _LOCAL.runners = {}
+    runner = cache.get(ref.sha256)
+    if runner is None:
+        unzipdir, md = resolve(ref)
+        runner = cache[ref.sha256] = FastRunner(unzipdir, md)
+    return runner
+
+
+def run_final_chunk(ref: FmuRef, names: Sequence[str], values: np.ndarray, stop_times) -> np.ndarray:
+    """Final outputs (columns FAST_OUTPUTS) of a block of cases, on this worker's FastRunner."""
+    return fast_runner(ref).run(list(names), values, stop_times)
+
+
+def run_final(
+    ref_path: str | os.PathLike,
+    names: Sequence[str],
+    values: np.ndarray,
+    stop_times=10.0,
+    workers: int = 2,
+    scheduler: str | None = None,
+    progress: bool = True,
+    desc: str = "FMU runs",
+    chunk: int | None = None,
+    pool: bool | None = None,
+):
+    """Final outputs of every case through the fast path, as a pandas DataFrame with the columns
+    FAST_OUTPUTS, in the order of the rows of `values`.
+
+    `workers` <= 1 and no scheduler: in this process (unless `pool` is True). Otherwise a ProcessPoolExecutor with
+    `workers` processes (each loads the FMU once) or, with `scheduler`, a Dask distributed
+    scheduler (the FMU's bytes scattered to the workers, this module uploaded where missing).
+    The cases go out in blocks of `chunk` rows; the progress bar counts runs.
+    """
+    import pandas as pd
+
+    values = np.atleast_2d(np.asarray(values, dtype=float))
+    if values.shape[1] != len(names):
+        raise ValueError(f"values has {values.shape[1]} columns for {len(names)} names")
+    n = len(values)
+    stops = np.array(np.broadcast_to(np.asarray(stop_times, dtype=float), (n,)))
+    parts = max(1, workers) * 16
+    chunk = chunk or int(min(2000, max(50, math.ceil(n / parts))))
+    bounds = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
+    out = np.empty((n, len(FAST_OUTPUTS)))
+    names = list(names)
+    if n == 0:
+        return pd.DataFrame(out, columns=FAST_OUTPUTS)
+    if scheduler:
+        from dask.distributed import Client, as_completed as dask_as_completed
+
+        ref = FmuRef.from_file(ref_path, with_data=True)
+        with Client(scheduler) as client:
+            _ensure_module(client)
+            [ref_future] = client.scatter([ref], broadcast=True)
+            futures = [client.submit(run_final_chunk, ref_future, names, values[a:b], stops[a:b], pure=False)
+                       for a, b in bounds]
+            where = {f.key: ab for f, ab in zip(futures, bounds)}
+            with _progress(n, progress, desc) as bar:
+                for future in dask_as_completed(futures):
+                    a, b = where[future.key]
+                    out[a:b] = future.result()
+                    bar.update(b - a)
+    elif not (pool if pool is not None else workers > 1):
+        base = FmuRef.from_file(ref_path)
+        with _progress(n, progress, desc) as bar:
+            for a, b in bounds:
+                out[a:b] = run_final_chunk(base, names, values[a:b], stops[a:b])
+                bar.update(b - a)
+    else:
+        from fmpy import extract
+
+        base = FmuRef.from_file(ref_path)
+        unzipdir = tempfile.mkdtemp(prefix="tramcar-fmu-")
+        try:
+            extract(base.path, unzipdir=unzipdir)
+            ref = FmuRef(sha256=base.sha256, unzipdir=unzipdir, path=base.path)
+            with ProcessPoolExecutor(max_workers=max(1, workers)) as executor, _progress(n, progress, desc) as bar:
+                futures = {executor.submit(run_final_chunk, ref, names, values[a:b], stops[a:b]): (a, b)
+                           for a, b in bounds}
+                for future in as_completed(futures):
+                    a, b = futures[future]
+                    out[a:b] = future.result()
+                    bar.update(b - a)
+        finally:
+            shutil.rmtree(unzipdir, ignore_errors=True)
+    return pd.DataFrame(out, columns=FAST_OUTPUTS)
+
+
+def _ensure_module(client) -> None:
+    """Probe with a standard-library function: a worker without this module could not unpickle
+    one of ours. Upload the module only where it is missing (an in-process worker has it)."""
+    specs = client.run(importlib.util.find_spec, "tramcar_runs")
+    if any(spec is None for spec in specs.values()):
+        client.upload_file(__file__)
+
+
 def _run_keyed(ref: FmuRef, case: dict) -> dict:
     return run_case(ref, case)
 
@@ -219,11 +414,7 @@ def _run_dask(ref_path, cases, scheduler, progress, desc) -> list[dict]:
 
     ref = FmuRef.from_file(ref_path, with_data=True)
     with Client(scheduler) as client:
-        # Probe with a standard-library function: a worker without this module could not unpickle
-        # one of ours. Upload the module only where it is missing (an in-process worker has it).
-        specs = client.run(importlib.util.find_spec, "tramcar_runs")
-        if any(spec is None for spec in specs.values()):
-            client.upload_file(__file__)
+        _ensure_module(client)
         [ref_future] = client.scatter([ref], broadcast=True)
         futures = [client.submit(run_case, ref_future, case, pure=False) for case in cases]
         index = {f.key: i for i, f in enumerate(futures)}
@@ -284,5 +475,10 @@ __all__ = [
     "arrival_at_door",
     "FINAL_OUTPUTS",
     "CALCULATED",
+    "FAST_OUTPUTS",
+    "FastRunner",
+    "fast_runner",
+    "run_final",
+    "run_final_chunk",
 ]
 

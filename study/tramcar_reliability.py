@@ -1,0 +1,305 @@
+"""The statistics of the reliability study (study/reliability.py): the input distributions of a
+config file, the failure modes, their probabilities with confidence intervals, and the global
+sensitivity analysis (SALib's Sobol indices and Morris screening).
+
+Pure numpy / scipy / SALib on numbers that come out of the FMU; nothing here models the physics.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+# The pseudo-parameter of a run-up: the car starts at rest `runup.length` metres above the door
+# (tramcar.startPosition = -L, tramcar.initialVelocity = 0).
+RUNUP = "runup.length"
+
+# The default scatter, as the paper study's Monte-Carlo (tramcar_analysis.Tolerances): uniform
+# within +-tolerance of the nominal value (the FMU's start value, MODEL.md's default scenario).
+DEFAULT_DISTRIBUTIONS = {
+    "tramcar.mass": {"kind": "uniform", "rel": 0.05},
+    "absorber.springPreload": {"kind": "uniform", "rel": 0.10},
+    "absorber.frictionCoefficient": {"kind": "uniform", "rel": 0.10},
+    "rope.preload": {"kind": "uniform", "rel": 0.20},
+}
+
+
+# ---------------------------------------------------------------- distributions
+def make_distribution(name: str, spec: dict, nominal: float | None):
+    """A frozen scipy.stats distribution from a config entry.
+
+    kind = "uniform":     low, high  | rel (half-width relative to the nominal value)
+    kind = "normal":      mean, std  | rel_std (std relative to the mean); mean defaults to nominal
+    kind = "lognormal":   median, sigma (of log X) | mean, std; the centre defaults to nominal
+    kind = "truncnormal": mean, std (or rel_std), low, high (the normal cut to [low, high])
+    """
+    spec = dict(spec)
+    kind = spec.pop("kind", None)
+
+    def centre(key):
+        value = spec.get(key, nominal)
+        if value is None:
+            raise ValueError(f"{name}: give {key} (no nominal value to default to)")
+        return float(value)
+
+    def std(mean):
+        if "std" in spec:
+            return float(spec["std"])
+        if "rel_std" in spec:
+            return float(spec["rel_std"]) * abs(mean)
+        raise ValueError(f"{name}: give std or rel_std")
+
+    if kind == "uniform":
+        if "rel" in spec:
+            c, r = centre("mean"), float(spec["rel"])
+            low, high = c - r * abs(c), c + r * abs(c)
+        else:
+            low, high = float(spec["low"]), float(spec["high"])
+        if not high > low:
+            raise ValueError(f"{name}: uniform needs low < high, got {low}, {high}")
+        return stats.uniform(loc=low, scale=high - low)
+    if kind == "normal":
+        mean = centre("mean")
+        sd = std(mean)
+        if not sd > 0:
+            raise ValueError(f"{name}: std must be > 0")
+        return stats.norm(loc=mean, scale=sd)
+    if kind == "lognormal":
+        if "sigma" in spec:
+            median, sigma = centre("median"), float(spec["sigma"])
+        else:
+            mean = centre("mean")
+            cv = std(mean) / mean
+            sigma = math.sqrt(math.log1p(cv * cv))
+            median = mean / math.sqrt(1.0 + cv * cv)
+        if not (sigma > 0 and median > 0):
+            raise ValueError(f"{name}: lognormal needs median > 0 and sigma > 0")
+        return stats.lognorm(s=sigma, scale=median)
+    if kind == "truncnormal":
+        mean = centre("mean")
+        sd = std(mean)
+        low, high = float(spec.get("low", -math.inf)), float(spec.get("high", math.inf))
+        if not (sd > 0 and high > low):
+            raise ValueError(f"{name}: truncnormal needs std > 0 and low < high")
+        return stats.truncnorm((low - mean) / sd, (high - mean) / sd, loc=mean, scale=sd)
+    raise ValueError(f"{name}: unknown distribution kind {kind!r} (uniform, normal, lognormal, truncnormal)")
+
+
+def describe(spec: dict, dist) -> str:
+    """A short text of a distribution for tables: kind and its 1 % / 50 % / 99 % points."""
+    lo, mid, hi = dist.ppf([0.01, 0.5, 0.99])
+    return f"{spec.get('kind')} (p1 {lo:.4g}, median {mid:.4g}, p99 {hi:.4g})"
+
+
+# ---------------------------------------------------------------- the config
+@dataclass
+class Limits:
+    braking_distance_max: float = 10.0  # m, MT933's upper bound of the braking distance
+    peak_deceleration_max: float = 50.0  # m/s², about 5 g (an assumption: set your own)
+    rope_safety_factor_min: float = 3.0  # rope.breakingForce / peakRopeForce
+
+
+@dataclass
+class Config:
+    distributions: dict  # name -> frozen scipy distribution
+    specs: dict  # name -> the config entry
+    parameters: dict = field(default_factory=dict)  # fixed overrides of FMU start values
+    limits: Limits = field(default_factory=Limits)
+    custom_modes: dict = field(default_factory=dict)  # name -> {"output": .., "above"/"below": ..}
+    stop_time: float = 10.0
+    confidence: float = 0.95
+    ci_method: str = "exact"  # scipy.stats.binomtest(...).proportion_ci method: exact | wilson
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.distributions)
+
+
+def load_config(path, nominal: dict) -> Config:
+    """Read a TOML (or JSON) config; `nominal` is the FMU's start values (the defaults)."""
+    path = Path(path)
+    raw = json.loads(path.read_text()) if path.suffix == ".json" else tomllib.loads(path.read_text())
+    return config_from_dict(raw, nominal)
+
+
+def config_from_dict(raw: dict, nominal: dict) -> Config:
+    known = {"run", "limits", "parameters", "distributions", "failure_modes"}
+    unknown = set(raw) - known
+    if unknown:
+        raise ValueError(f"unknown config sections: {', '.join(sorted(unknown))}")
+    params = {k: float(v) for k, v in raw.get("parameters", {}).items()}
+    for k in params:
+        if k not in nominal:
+            raise ValueError(f"[parameters] {k} is not a parameter of the FMU")
+    specs = raw.get("distributions", DEFAULT_DISTRIBUTIONS)
+    dists = {}
+    for name, spec in specs.items():
+        if name != RUNUP and name not in nominal:
+            raise ValueError(f"[distributions] {name} is not a parameter of the FMU (nor {RUNUP})")
+        centre = None if name == RUNUP else params.get(name, nominal[name])
+        dists[name] = make_distribution(name, spec, centre)
+    if RUNUP in dists and ("tramcar.initialVelocity" in dists or "tramcar.startPosition" in dists):
+        raise ValueError(f"{RUNUP} sets tramcar.startPosition and tramcar.initialVelocity: do not vary them too")
+    lim = raw.get("limits", {})
+    bad = set(lim) - set(Limits.__dataclass_fields__)
+    if bad:
+        raise ValueError(f"unknown [limits]: {', '.join(sorted(bad))}")
+    limits = Limits(**{k: float(v) for k, v in lim.items()})
+    custom = raw.get("failure_modes", {})
+    for name, mode in custom.items():
+        if ("above" in mode) == ("below" in mode) or "output" not in mode:
+            raise ValueError(f"[failure_modes.{name}] needs output and exactly one of above / below")
+    run = raw.get("run", {})
+    return Config(distributions=dists, specs=dict(specs), parameters=params, limits=limits, custom_modes=custom,
+                  stop_time=float(run.get("stop_time", 10.0)), confidence=float(run.get("confidence", 0.95)),
+                  ci_method=str(run.get("ci_method", "exact")))
+
+
+def transform(config: Config, u: np.ndarray) -> pd.DataFrame:
+    """Inputs from points of the unit hypercube (one column per varied name): each column
+    through its distribution's inverse CDF."""
+    u = np.clip(np.asarray(u, dtype=float), 1e-12, 1.0 - 1e-12)  # keep unbounded tails finite
+    return pd.DataFrame({name: dist.ppf(u[:, j]) for j, (name, dist) in enumerate(config.distributions.items())})
+
+
+def sample(config: Config, n: int, seed: int) -> pd.DataFrame:
+    """n independent samples of the varied inputs (numpy's default generator, inverse CDF)."""
+    rng = np.random.default_rng(seed)
+    return transform(config, rng.random((n, len(config.distributions))))
+
+
+# ---------------------------------------------------------------- failure modes
+FAILURE_MODES = [
+    "braking_distance_above_limit",
+    "peak_deceleration_above_limit",
+    "rope_safety_factor_below_limit",
+    "car_not_held",
+    "rope_broken_or_run_out",
+]
+
+
+def failure_flags(results: pd.DataFrame, breaking_force, config: Config) -> pd.DataFrame:
+    """One Boolean column per failure mode (and `any_failure`), from the FMU's final outputs.
+
+    `breaking_force`: rope.breakingForce per sample (or one number). `car_not_held`: the car is not
+    `arrested` at the stop time (it is still moving, or runs away)."""
+    lim = config.limits
+    safety = np.asarray(breaking_force, dtype=float) / results["peakRopeForce"].to_numpy()
+    flags = pd.DataFrame({
+        "braking_distance_above_limit": results["brakingDistance"].to_numpy() > lim.braking_distance_max,
+        "peak_deceleration_above_limit": results["peakDeceleration"].to_numpy() > lim.peak_deceleration_max,
+        "rope_safety_factor_below_limit": safety < lim.rope_safety_factor_min,
+        "car_not_held": results["arrested"].to_numpy() < 0.5,
+        "rope_broken_or_run_out": (results["rope.broken"].to_numpy() > 0.5)
+        | (results["rope.exhausted"].to_numpy() > 0.5),
+    })
+    for name, mode in config.custom_modes.items():
+        x = results[mode["output"]].to_numpy()
+        flags[name] = x > float(mode["above"]) if "above" in mode else x < float(mode["below"])
+    flags["any_failure"] = flags.any(axis=1)
+    return flags
+
+
+def mode_texts(config: Config) -> dict:
+    lim = config.limits
+    out = {
+        "braking_distance_above_limit": f"brakingDistance > {lim.braking_distance_max:g} m",
+        "peak_deceleration_above_limit": f"peakDeceleration > {lim.peak_deceleration_max:g} m/s²",
+        "rope_safety_factor_below_limit": f"rope.breakingForce / peakRopeForce < {lim.rope_safety_factor_min:g}",
+        "car_not_held": "not arrested at the stop time",
+        "rope_broken_or_run_out": "rope.broken or rope.exhausted",
+    }
+    for name, mode in config.custom_modes.items():
+        out[name] = f"{mode['output']} {'>' if 'above' in mode else '<'} {mode.get('above', mode.get('below'))}"
+    out["any_failure"] = "any of the above"
+    return out
+
+
+def proportion_ci(k: int, n: int, confidence: float = 0.95, method: str = "exact") -> tuple[float, float]:
+    """Confidence interval of a binomial proportion k / n (scipy.stats.binomtest): "exact" is
+    Clopper-Pearson, "wilson" the Wilson score interval."""
+    ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method=method)
+    return float(ci.low), float(ci.high)
+
+
+def probabilities(flags: pd.DataFrame, confidence: float = 0.95, method: str = "exact") -> pd.DataFrame:
+    """failure_mode, probability, ci_low, ci_high, samples: one row per column of `flags`."""
+    n = len(flags)
+    rows = []
+    for mode in flags.columns:
+        k = int(flags[mode].sum())
+        lo, hi = proportion_ci(k, n, confidence, method)
+        rows.append({"failure_mode": mode, "probability": k / n, "ci_low": lo, "ci_high": hi, "samples": n})
+    return pd.DataFrame(rows, columns=["failure_mode", "probability", "ci_low", "ci_high", "samples"])
+
+
+def convergence(flags: pd.DataFrame, points: int = 40, confidence: float = 0.95, method: str = "exact") -> pd.DataFrame:
+    """The running estimate and its interval after the first n samples, at log-spaced n."""
+    n_total = len(flags)
+    ns = np.unique(np.geomspace(min(10, n_total), n_total, points).astype(int))
+    counts = flags.cumsum().to_numpy()
+    rows = []
+    for n in ns:
+        for j, mode in enumerate(flags.columns):
+            k = int(counts[n - 1, j])
+            lo, hi = proportion_ci(k, int(n), confidence, method)
+            rows.append({"samples": int(n), "failure_mode": mode, "probability": k / n, "ci_low": lo, "ci_high": hi})
+    return pd.DataFrame(rows)
+
+
+# ---------------------------------------------------------------- global sensitivity (SALib)
+def unit_problem(names: Sequence[str]) -> dict:
+    """A SALib problem over the unit hypercube: the study maps each coordinate through its input's
+    inverse CDF (Sobol indices are unchanged by such a per-input monotone map)."""
+    return {"num_vars": len(names), "names": list(names), "bounds": [[0.0, 1.0]] * len(names)}
+
+
+def sobol_indices(problem: dict, evaluate: Callable[[np.ndarray], np.ndarray], base: int, seed: int,
+                  confidence: float = 0.95) -> dict:
+    """First- and total-order Sobol indices with confidence intervals (SALib: Saltelli's sampling
+    with a scrambled Sobol sequence, `SALib.analyze.sobol`, bootstrap intervals).
+
+    `evaluate(X)` maps the (base * (D + 2)) x D sample to a dict of output name -> values.
+    Returns output name -> DataFrame(parameter, S1, S1_conf, ST, ST_conf)."""
+    from SALib.analyze import sobol as sobol_analyze
+    from SALib.sample import sobol as sobol_sample
+
+    X = sobol_sample.sample(problem, base, calc_second_order=False, seed=seed)
+    Y = evaluate(X)
+    out = {}
+    for name, y in Y.items():
+        res = sobol_analyze.analyze(problem, np.asarray(y, dtype=float), calc_second_order=False,
+                                    conf_level=confidence, seed=seed)
+        out[name] = pd.DataFrame({"parameter": problem["names"], "S1": res["S1"], "S1_conf": res["S1_conf"],
+                                  "ST": res["ST"], "ST_conf": res["ST_conf"]})
+    return out
+
+
+def morris_screen(problem: dict, evaluate: Callable[[np.ndarray], np.ndarray], trajectories: int, seed: int,
+                  levels: int = 4, confidence: float = 0.95) -> dict:
+    """Morris elementary effects (SALib): output name -> DataFrame(parameter, mu_star,
+    mu_star_conf, sigma), mu_star in the output's units per unit of the hypercube coordinate."""
+    from SALib.analyze import morris as morris_analyze
+    from SALib.sample import morris as morris_sample
+
+    X = morris_sample.sample(problem, trajectories, num_levels=levels, seed=seed)
+    Y = evaluate(X)
+    out = {}
+    for name, y in Y.items():
+        res = morris_analyze.analyze(problem, X, np.asarray(y, dtype=float), conf_level=confidence,
+                                     num_levels=levels, seed=seed)
+        out[name] = pd.DataFrame({"parameter": problem["names"], "mu_star": res["mu_star"],
+                                  "mu_star_conf": res["mu_star_conf"], "sigma": res["sigma"]})
+    return out
+
+
+def ranking(table: pd.DataFrame, column: str) -> list[str]:
+    return list(table.sort_values(column, ascending=False)["parameter"])
