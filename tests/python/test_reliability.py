@@ -199,8 +199,8 @@ def test_sobol_and_morris_of_an_additive_function():
 
     sob = rel.sobol_indices(problem, evaluate, base=4096, seed=3)["f"].set_index("parameter")
     exact = a**2 / 14.0
-    np.testing.assert_allclose(sob["S1"], exact, atol=0.02)
-    np.testing.assert_allclose(sob["ST"], exact, atol=0.02)
+    np.testing.assert_allclose(sob["S1"], exact, atol=1e-3)
+    np.testing.assert_allclose(sob["ST"], exact, atol=1e-3)
     assert (sob["S1_conf"] < 0.05).all() and (sob["ST_conf"] < 0.05).all()
     assert list(sob.sort_values("ST", ascending=False).index[:3]) == ["x3", "x2", "x1"]
     mor = rel.morris_screen(problem, evaluate, trajectories=20, seed=3)["f"].set_index("parameter")

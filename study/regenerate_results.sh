@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Regenerate the committed results in study/results/ (this overwrites tracked files; to try the
+# study, write anywhere else, e.g. --out out/study, as study/README.md shows):
+#
+#   study/regenerate_results.sh
+#
+# 1. the paper's study, with a 200-sample Monte-Carlo       -> study/results/
+# 2. the reliability study of study/reliability_example.toml, 100,000 samples, with --sobol
+#                                                            -> study/results/reliability/
+#    (its samples.csv, ~25 MB, is not committed: .gitignore)
+#
+# Needs target/fmu/TramcarBrake.fmu (cargo run --release -p fmu -- --no-run) and the repository's
+# .venv (scripts/test.sh creates it, or: python3 -m venv .venv &&
+# .venv/bin/pip install -r tests/python/requirements.txt -r study/requirements.txt).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+PY=.venv/bin/python
+[[ -x $PY ]] || { echo "no .venv: see study/README.md" >&2; exit 1; }
+"$PY" study/paper_study.py --out study/results --samples 200
+"$PY" study/reliability.py --config study/reliability_example.toml --samples 100000 --sobol \
+    --out study/results/reliability
