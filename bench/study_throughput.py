@@ -82,7 +82,7 @@ def main():
     fast = {}
     for w in (1, 2):
         df, dt = timed(lambda: tr.run_final(fmu, names, values, 10.0, workers=w, pool=True, progress=False))
-        assert np.array_equal(df.to_numpy(), single)
+        assert np.array_equal(df.to_numpy(dtype=float), single)
         fast[w] = args.runs / dt
         rows.append((f"fast path, local pool of {w} worker process{'es' * (w > 1)} (start-up included)",
                      args.runs, dt, fast[w]))
@@ -94,7 +94,7 @@ def main():
         addr = cluster.scheduler_address
         tr.run_final(fmu, names, values[:400], 10.0, scheduler=addr, progress=False)  # workers load the FMU
         df, dt = timed(lambda: tr.run_final(fmu, names, values, 10.0, scheduler=addr, progress=False))
-    assert np.array_equal(df.to_numpy(), single)
+    assert np.array_equal(df.to_numpy(dtype=float), single)
     dask2 = args.runs / dt
     rows.append(("fast path, Dask `LocalCluster`, 2 worker processes (FMU loaded)", args.runs, dt, dask2))
 

@@ -162,6 +162,7 @@ def run_case(ref: FmuRef, case: dict) -> dict:
 
 # ---------------------------------------------------------------- the fast path (final values only)
 FAST_OUTPUTS = list(dict.fromkeys(FINAL_OUTPUTS + CALCULATED))
+BOOLEAN_OUTPUTS = ["arrested", "rope.broken", "rope.exhausted", "rope.slack", "absorber.slipping"]
 _LOCAL = threading.local()  # per thread: sha256 -> FastRunner (an FMU instance is not shared)
 
 
@@ -190,6 +191,8 @@ class FastRunner:
         self._bool_out = [i for i, n in enumerate(self.outputs) if self.variables[n].type == "Boolean"]
         if len(self._real_out) + len(self._bool_out) != len(self.outputs):
             raise ValueError("FastRunner reads Real and Boolean outputs only")
+        if {self.outputs[i] for i in self._bool_out} != {n for n in self.outputs if n in BOOLEAN_OUTPUTS}:
+            raise ValueError("BOOLEAN_OUTPUTS does not match the FMU's Boolean outputs")
         self._vr_real_out = self._vrs([self.outputs[i] for i in self._real_out])
         self._vr_bool_out = self._vrs([self.outputs[i] for i in self._bool_out])
         self._real_buf = (ctypes.c_double * len(self._real_out))()
@@ -277,7 +280,7 @@ def run_final(
     pool: bool | None = None,
 ):
     """Final outputs of every case through the fast path, as a pandas DataFrame with the columns
-    FAST_OUTPUTS, in the order of the rows of `values`.
+    FAST_OUTPUTS (bool for BOOLEAN_OUTPUTS, float otherwise), in the order of the rows of `values`.
 
     `workers` <= 1 and no scheduler: in this process (unless `pool` is True). Otherwise a ProcessPoolExecutor with
     `workers` processes (each loads the FMU once) or, with `scheduler`, a Dask distributed
@@ -296,8 +299,13 @@ def run_final(
     bounds = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
     out = np.empty((n, len(FAST_OUTPUTS)))
     names = list(names)
+
+    def frame(a):
+        df = pd.DataFrame(a, columns=FAST_OUTPUTS)
+        return df.astype({k: bool for k in BOOLEAN_OUTPUTS})
+
     if n == 0:
-        return pd.DataFrame(out, columns=FAST_OUTPUTS)
+        return frame(out)
     if scheduler:
         from dask.distributed import Client, as_completed as dask_as_completed
 
@@ -336,7 +344,7 @@ def run_final(
                     bar.update(b - a)
         finally:
             shutil.rmtree(unzipdir, ignore_errors=True)
-    return pd.DataFrame(out, columns=FAST_OUTPUTS)
+    return frame(out)
 
 
 def _ensure_module(client) -> None:
@@ -476,6 +484,7 @@ __all__ = [
     "FINAL_OUTPUTS",
     "CALCULATED",
     "FAST_OUTPUTS",
+    "BOOLEAN_OUTPUTS",
     "FastRunner",
     "fast_runner",
     "run_final",

@@ -82,8 +82,8 @@ def test_process_pool_and_dask_give_the_in_process_numbers(fmu_path):
         dask = tr.run_final(fmu_path, names, values, 10.0, scheduler=cluster.scheduler_address, progress=False,
                             chunk=41)
     assert list(local.columns) == tr.FAST_OUTPUTS
-    np.testing.assert_array_equal(pool.to_numpy(), local.to_numpy())
-    np.testing.assert_array_equal(dask.to_numpy(), local.to_numpy())
+    pd.testing.assert_frame_equal(pool, local, check_exact=True)
+    pd.testing.assert_frame_equal(dask, local, check_exact=True)
     assert local["brakingDistance"].nunique() == 300  # every row is its own case
 
 
