@@ -280,11 +280,8 @@ def convergence(conv: pd.DataFrame, texts: dict, path: Path) -> Path:
     """The running estimate of every failure probability and its confidence band against the
     number of samples (log scale)."""
     modes = list(dict.fromkeys(conv["failure_mode"]))
-    cols = 3
-    rows = int(np.ceil(len(modes) / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.1 * rows), squeeze=False)
-    for k, mode in enumerate(modes):
-        ax = axes[k // cols][k % cols]
+    fig, axes = _panel_grid(len(modes), 4.6, 3.1)
+    for ax, mode in zip(axes, modes):
         c = conv[conv["failure_mode"] == mode]
         ax.fill_between(c["samples"], c["ci_low"], c["ci_high"], color="C0", alpha=0.25, lw=0, label="interval")
         ax.plot(c["samples"], c["probability"], color="C0", lw=1.4, label="estimate")
@@ -297,23 +294,16 @@ def convergence(conv: pd.DataFrame, texts: dict, path: Path) -> Path:
         last = c.iloc[-1]
         ax.text(0.98, 0.95, f"{last['probability']:.3g}\n[{last['ci_low']:.3g}, {last['ci_high']:.3g}]",
                 transform=ax.transAxes, ha="right", va="top", fontsize=8)
-    for k in range(len(modes), rows * cols):
-        axes[k // cols][k % cols].axis("off")
-    axes[0][0].legend(fontsize=7, loc="center right")
-    fig.suptitle("Convergence of the failure probabilities (band: confidence interval)", fontsize=10)
-    fig.tight_layout()
-    return _save(fig, path)
+    axes[0].legend(fontsize=7, loc="center right")
+    return _finish(fig, "Convergence of the failure probabilities (band: confidence interval)", path)
 
 
 def sobol_bars(sobol: pd.DataFrame, path: Path) -> Path:
     """First- and total-order Sobol indices with their intervals, one panel per envelope and
     output."""
     groups = list(sobol.groupby(["envelope", "output"], sort=False))
-    cols = min(3, len(groups))
-    rows = int(np.ceil(len(groups) / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, 3.6 * rows), squeeze=False)
-    for k, ((env, out), t) in enumerate(groups):
-        ax = axes[k // cols][k % cols]
+    fig, axes = _panel_grid(len(groups), 5.0, 3.6)
+    for ax, ((env, out), t) in zip(axes, groups):
         t = t.sort_values("ST", ascending=True)
         y = np.arange(len(t))
         ax.barh(y - 0.2, t["S1"], 0.4, xerr=t["S1_conf"], label="first order S1", color="C0", capsize=2)
@@ -323,9 +313,22 @@ def sobol_bars(sobol: pd.DataFrame, path: Path) -> Path:
         ax.set_title(f"{out} ({env})", fontsize=9)
         ax.grid(alpha=0.3, axis="x")
         ax.set_xlabel("Sobol index")
-    for k in range(len(groups), rows * cols):
-        axes[k // cols][k % cols].axis("off")
-    axes[0][0].legend(fontsize=7, loc="lower right")
-    fig.suptitle("Global sensitivity (SALib Sobol; bars: 95 % bootstrap intervals)", fontsize=10)
+    axes[0].legend(fontsize=7, loc="lower right")
+    return _finish(fig, "Global sensitivity (SALib Sobol; bars: 95 % bootstrap intervals)", path)
+
+
+def _panel_grid(n: int, width: float, height: float, cols: int = 3):
+    """A figure of n panels, `cols` to a row; the spare panels of the last row are hidden."""
+    cols = min(cols, n)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows), squeeze=False)
+    flat = [ax for row in axes for ax in row]
+    for ax in flat[n:]:
+        ax.axis("off")
+    return fig, flat[:n]
+
+
+def _finish(fig, title: str, path: Path) -> Path:
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
