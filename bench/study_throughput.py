@@ -11,13 +11,14 @@
                                                [--old-runs 400] [--json out/bench/study_throughput.json]
 
 The cases: the Monte-Carlo's tolerances (tramcar_analysis.Tolerances) at 5000 kg, 7 m/s, 0 -> 10 s.
-Every run is checked (arrested, the same numbers on every path). Prints a Markdown table (pasted
+Every path must give the same numbers (the fast path the old path's, to the last bit). Prints a Markdown table (pasted
 into BENCHMARKS.md) and writes the JSON. A benchmark, not a test: timings are never asserted.
 """
 
 import argparse
 import json
 import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -38,10 +39,20 @@ def mc_inputs(fmu, n, seed=2016):
     return names, values
 
 
-def timed(f):
-    t = time.perf_counter()
+def cpu_now():
+    """CPU seconds of this process and of its finished (reaped) children: the pool's workers."""
+    own = time.process_time()
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own + ch.ru_utime + ch.ru_stime
+
+
+def timed(f, cpu=None):
+    """(result, wall seconds, CPU seconds). `cpu`: a function giving the CPU seconds to count
+    (default: this process and its reaped children)."""
+    cpu = cpu or cpu_now
+    c, t = cpu(), time.perf_counter()
     r = f()
-    return r, time.perf_counter() - t
+    return r, time.perf_counter() - t, cpu() - c
 
 
 def main():
@@ -55,48 +66,59 @@ def main():
     res = {"runs": args.runs, "old_runs": args.old_runs, "nproc": os.cpu_count(), "load_before": os.getloadavg()}
     rows = []
 
-    # ---- the old path: simulate_fmu per case, the Monte-Carlo's output interval
-    names, values = mc_inputs(fmu, args.old_runs)
+    def record(key, label, n, wall, cpu):
+        res[key] = {"runs": n, "wall_s": wall, "cpu_s": cpu, "runs_per_s": n / wall, "runs_per_cpu_s": n / cpu,
+                    "load": os.getloadavg()[0]}
+        rows.append((label, n, wall, cpu))
+        print(f"  {label}: {n / wall:,.0f} runs/s ({n / cpu:,.0f} per CPU-second), load {res[key]['load']:.2f}",
+              flush=True)
+
+    # ---- the old path: simulate_fmu per case, the Monte-Carlo's output interval; its cases are
+    # the first of the fast path's
+    names, values = mc_inputs(fmu, args.runs)
     cases = [{"key": i, "start_values": dict(zip(names, map(float, row))), "stop_time": 10.0, "output_interval": 0.1}
-             for i, row in enumerate(values)]
-    old = {}
+             for i, row in enumerate(values[: args.old_runs])]
     for w in (1, 2):
-        r, dt = timed(lambda: tr.run_cases(fmu, cases, workers=w, progress=False))
-        assert all(x["arrested"] for x in r)
-        old[w] = args.old_runs / dt
-        rows.append((f"old path (`run_cases`: `simulate_fmu` per run, output 0.1 s), {w} process{'es' * (w > 1)}",
-                     args.old_runs, dt, old[w]))
+        r, wall, cpu = timed(lambda: tr.run_cases(fmu, cases, workers=w, progress=False))
+        record(f"old_{w}", f"old path (`run_cases`: `simulate_fmu` per run, output 0.1 s), {w} process{'es' * (w > 1)}",
+               args.old_runs, wall, cpu)
     old_final = np.array([[x[k] for k in tr.FAST_OUTPUTS] for x in r], dtype=float)
 
     # ---- the fast path
-    names, values = mc_inputs(fmu, args.runs)
     ref = tr.FmuRef.from_file(fmu)
-    runner, t_load = timed(lambda: tr.fast_runner(ref))
+    t = time.perf_counter()
+    runner = tr.fast_runner(ref)
+    res["fmu_load_s"] = time.perf_counter() - t
     runner.run(names, values[:200], 10.0)  # warm
-    single, dt = timed(lambda: runner.run(names, values, 10.0))
-    res["fast_in_process"] = args.runs / dt
-    rows.append(("fast path in this process (one FMU2Slave, warm)", args.runs, dt, args.runs / dt))
+    single, wall, cpu = timed(lambda: runner.run(names, values, 10.0), cpu=time.process_time)
+    record("fast_in_process", "fast path in this process (one FMU2Slave, warm)", args.runs, wall, cpu)
     assert np.array_equal(single[: args.old_runs], old_final), "the fast path must give the old path's numbers"
-    assert single[:, tr.FAST_OUTPUTS.index("arrested")].all()
+    res["arrested_share"] = float(single[:, tr.FAST_OUTPUTS.index("arrested")].mean())
 
-    fast = {}
     for w in (1, 2):
-        df, dt = timed(lambda: tr.run_final(fmu, names, values, 10.0, workers=w, pool=True, progress=False))
+        df, wall, cpu = timed(lambda: tr.run_final(fmu, names, values, 10.0, workers=w, pool=True, progress=False))
         assert np.array_equal(df.to_numpy(dtype=float), single)
-        fast[w] = args.runs / dt
-        rows.append((f"fast path, local pool of {w} worker process{'es' * (w > 1)} (start-up included)",
-                     args.runs, dt, fast[w]))
+        record(f"fast_pool_{w}", f"fast path, local pool of {w} worker process{'es' * (w > 1)} (start-up included)",
+               args.runs, wall, cpu)
 
     # ---- Dask LocalCluster, 2 worker processes of 1 thread
-    from dask.distributed import LocalCluster
+    from dask.distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
         addr = cluster.scheduler_address
         tr.run_final(fmu, names, values[:400], 10.0, scheduler=addr, progress=False)  # workers load the FMU
-        df, dt = timed(lambda: tr.run_final(fmu, names, values, 10.0, scheduler=addr, progress=False))
+
+        def worker_cpu():
+            import psutil
+
+            times = client.run(lambda: sum(psutil.Process().cpu_times()[:2]))
+            return sum(times.values()) + time.process_time()
+
+        df, wall, cpu = timed(lambda: tr.run_final(fmu, names, values, 10.0, scheduler=addr, progress=False),
+                              cpu=worker_cpu)
     assert np.array_equal(df.to_numpy(dtype=float), single)
-    dask2 = args.runs / dt
-    rows.append(("fast path, Dask `LocalCluster`, 2 worker processes (FMU loaded)", args.runs, dt, dask2))
+    record("dask_2", "fast path, Dask `LocalCluster`, 2 worker processes (FMU loaded)", args.runs, wall, cpu)
 
     # ---- the 5 x 5 grid statistics after the FMU is loaded
     masses, velocities = [1000.0, 2000.0, 3000.0, 4000.0, 5000.0], [3.0, 4.0, 5.0, 6.0, 7.0]
@@ -112,25 +134,29 @@ def main():
             an.design_check(cells, 180000.0, an.DesignLimits())
 
     grid_stats()
-    (anova, _, design), t_grid = timed(grid_stats)
-    rows.append(("5 x 5 grid statistics (25 runs, ANOVA, range analysis, design check), FMU loaded", 25, t_grid,
-                 25 / t_grid))
+    (anova, _, design), wall, cpu = timed(grid_stats, cpu=time.process_time)
+    record("grid_stats", "5 x 5 grid statistics (25 runs, ANOVA, range analysis, design check), FMU loaded", 25,
+           wall, cpu)
 
+    q = {k: res[k] for k in ("old_1", "old_2", "fast_pool_1", "fast_pool_2", "dask_2", "fast_in_process")}
     res.update({
-        "old_runs_per_s": old, "fast_pool_runs_per_s": fast, "dask_2_runs_per_s": dask2, "grid_stats_s": t_grid,
-        "fmu_load_s": t_load, "F_mass": float(anova.loc[0, "F"]), "F_velocity": float(anova.loc[1, "F"]),
-        "ratio_fast_vs_old_1": fast[1] / old[1], "ratio_fast_vs_old_2": fast[2] / old[2],
-        "scaling_pool_1_to_2": fast[2] / fast[1], "scaling_dask_2_vs_pool_1": dask2 / fast[1],
+        "F_mass": float(anova.loc[0, "F"]), "F_velocity": float(anova.loc[1, "F"]),
+        "ratio_fast_vs_old_1": q["fast_pool_1"]["runs_per_s"] / q["old_1"]["runs_per_s"],
+        "ratio_fast_vs_old_2": q["fast_pool_2"]["runs_per_s"] / q["old_2"]["runs_per_s"],
+        "ratio_fast_vs_old_per_cpu_s": q["fast_pool_2"]["runs_per_cpu_s"] / q["old_2"]["runs_per_cpu_s"],
+        "scaling_pool_1_to_2": q["fast_pool_2"]["runs_per_s"] / q["fast_pool_1"]["runs_per_s"],
+        "scaling_dask_2_vs_pool_1": q["dask_2"]["runs_per_s"] / q["fast_pool_1"]["runs_per_s"],
         "load_after": os.getloadavg(),
     })
     print(f"\n(load {res['load_before'][0]:.2f} before, {res['load_after'][0]:.2f} after; {os.cpu_count()} cores)\n")
-    print("| path | runs | wall time | runs/s |")
-    print("|---|---|---|---|")
-    for label, n, dt, rate in rows:
-        print(f"| {label} | {n} | {dt:.3f} s | {rate:,.0f} |")
-    print(f"\nfast / old: {res['ratio_fast_vs_old_1']:.1f}x (1 process), {res['ratio_fast_vs_old_2']:.1f}x (2); "
-          f"pool 1 -> 2: {res['scaling_pool_1_to_2']:.2f}x; Dask 2 / pool 1: {res['scaling_dask_2_vs_pool_1']:.2f}x; "
-          f"grid statistics {1e3 * t_grid:.1f} ms")
+    print("| path | runs | wall time | runs/s | CPU time | runs per CPU-second |")
+    print("|---|---|---|---|---|---|")
+    for label, n, wall, cpu in rows:
+        print(f"| {label} | {n} | {wall:.3f} s | {n / wall:,.0f} | {cpu:.3f} s | {n / cpu:,.0f} |")
+    print(f"\nfast / old: {res['ratio_fast_vs_old_1']:.1f}x (1 process), {res['ratio_fast_vs_old_2']:.1f}x (2), "
+          f"{res['ratio_fast_vs_old_per_cpu_s']:.1f}x per CPU-second; pool 1 -> 2: {res['scaling_pool_1_to_2']:.2f}x; "
+          f"Dask 2 / pool 1: {res['scaling_dask_2_vs_pool_1']:.2f}x; grid statistics "
+          f"{1e3 * res['grid_stats']['wall_s']:.1f} ms")
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     with open(args.json, "w") as f:
         json.dump(res, f, indent=1)

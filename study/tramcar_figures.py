@@ -290,7 +290,7 @@ def convergence(conv: pd.DataFrame, texts: dict, path: Path) -> Path:
         ax.set_title(f"{mode}\n({texts.get(mode, '')})", fontsize=8)
         ax.set_xlabel("samples")
         ax.set_ylabel("probability")
-        ax.grid(alpha=0.3, which="both")
+        ax.grid(alpha=0.3)
         last = c.iloc[-1]
         ax.text(0.98, 0.95, f"{last['probability']:.3g}\n[{last['ci_low']:.3g}, {last['ci_high']:.3g}]",
                 transform=ax.transAxes, ha="right", va="top", fontsize=8)
