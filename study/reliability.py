@@ -60,6 +60,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--morris-trajectories", type=int, default=50, help="Morris trajectories (default 50)")
     p.add_argument("--fmu", default=str(DEFAULT_FMU), help=f"the FMU (default {DEFAULT_FMU.relative_to(REPO)})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true", help="write the tables only (no PNG)")
     return p.parse_args(argv)
 
 
@@ -152,7 +153,8 @@ def sensitivity(args, config: rel.Config, nominal: dict, fmu: Path, run_kw: dict
     morris = pd.concat([t.assign(output=o)[["output", "parameter", "mu_star", "mu_star_conf", "sigma"]]
                         for o, t in mor.items()], ignore_index=True)
     morris.to_csv(out / "morris.csv", index=False, float_format=FLOAT)
-    figs.sobol_bars(sobol, out / "sobol.png")
+    if not args.no_figures:
+        figs.sobol_bars(sobol, out / "sobol.png")
     pd_ = psob["brakingDistance"].set_index("parameter")
     return {
         "sobol": sobol, "morris": morris, "anova": anova,
@@ -193,9 +195,10 @@ def run(args) -> dict:
     samples.to_csv(out / "samples.csv", index=False, float_format=FLOAT)
     conv = rel.convergence(flags, confidence=config.confidence, method=config.ci_method)
     conv.to_csv(out / "convergence.csv", index=False, float_format=FLOAT)
-    breaking = _breaking_force(config, inputs, nominal)
-    figs.reliability_distributions(samples, config.limits, float(np.min(breaking)), out / "distributions.png")
-    figs.convergence(conv, rel.mode_texts(config), out / "convergence.png")
+    if not args.no_figures:
+        breaking = _breaking_force(config, inputs, nominal)
+        figs.reliability_distributions(samples, config.limits, float(np.min(breaking)), out / "distributions.png")
+        figs.convergence(conv, rel.mode_texts(config), out / "convergence.png")
 
     sens = sensitivity(args, config, nominal, fmu, run_kw, out) if args.sobol else None
     summary = {
@@ -242,6 +245,13 @@ def write_report(path: Path, args, config: rel.Config, probs, flags, sens, t_run
                 lines.append(f"| {r.output} | `{r.parameter}` | {r.S1:.3f} ± {r.S1_conf:.3f} | "
                              f"{r.ST:.3f} ± {r.ST_conf:.3f} | {r.rank_ST} |")
             lines.append("")
+        wide = s[(s["envelope"] == "config") & (s["ST_conf"] > 0.1)]
+        if len(wide):
+            held = float(1.0 - flags["car_not_held"].mean())
+            lines += [f"Wide intervals (± > 0.1) for {', '.join(sorted(set(wide['output'])))}: such an output jumps "
+                      f"where the car is not held or the rope runs out (here {100 * (1 - held):.3g} % of the "
+                      "samples are not held), which a Sobol estimate needs many runs to resolve; raise "
+                      "`--sobol-base` for tighter intervals, or read the ranking of the outputs with narrow ones.", ""]
         first = "mass" if sens["paper_ST_mass"] > sens["paper_ST_velocity"] else "velocity"
         agrees = (first == "mass") == (sens["anova_F_mass"] > sens["anova_F_velocity"])
         lines += [f"On the paper's ranges (mass uniform 1000–5000 kg, velocity uniform 3–7 m/s) the braking "

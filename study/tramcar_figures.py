@@ -99,45 +99,56 @@ def rope_force_vs_time(
     peaks: dict | None = None,
 ) -> Path:
     """Rope tension against time: every mass at the highest velocity, every velocity at the
-    highest mass. The curves are the FMU's samples at the output interval, which can miss the top of
-    the first, sharp tension peak; `peaks[(m, v)]` (the FMU's exact `peakRopeForce`) is drawn as a
-    marker at the time of the highest sample and given in the legend, so that the figure agrees with
-    the tables (the design check uses `peakRopeForce`)."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.4), sharey=True)
+    highest mass; the lower row zooms into the first, sharp tension peak. The curves are the FMU's
+    samples at the output interval, which can miss the top of that peak; `peaks[(m, v)]` (the FMU's
+    exact `peakRopeForce`) is drawn as a marker at the time of the highest sample and given in the
+    legend, so that the figure agrees with the tables (the design check uses `peakRopeForce`)."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.2), sharey=True, gridspec_kw={"height_ratios": [1.15, 1]})
     v_top, m_top = max(velocities), max(masses)
     t_end = max(_arrest_horizon(series[(m, v)]) for m in masses for v in velocities)
     limit = breaking_force / safety / 1e3
+    t_peak = []
 
-    def draw(ax, key, label):
+    def draw(col, key, label):
         s = series[key]
         t, f = np.asarray(s["time"], float), np.asarray(s["ropeForce"], float) / 1e3
-        (line,) = ax.plot(t, f, lw=1.2)
+        full, zoom = axes[0][col], axes[1][col]
+        (line,) = full.plot(t, f, lw=1.2)
+        zoom.plot(t, f, lw=1.2, color=line.get_color(), marker=".", ms=3)
         peak = peaks.get(key) if peaks else None
         if peak is None:
             line.set_label(label)
             return
         k = int(np.argmax(f))
+        t_peak.append(t[k])
         p = peak / 1e3
         over = p > limit
-        ax.plot([t[k]], [p], marker="v" if not over else "X", ms=7, color=line.get_color(), mec="k", mew=0.6,
-                zorder=5)
+        for ax in (full, zoom):
+            ax.plot([t[k]], [p], ls="none", marker="X" if over else "v", ms=9 if over else 7, color=line.get_color(),
+                    mec="k", mew=0.7, zorder=5)
         line.set_label(f"{label}: peak {p:.1f} kN{' > limit' if over else ''}")
 
     for m in masses:
-        draw(a1, (m, v_top), f"{m:g} kg")
+        draw(0, (m, v_top), f"{m:g} kg")
     for v in velocities:
-        draw(a2, (m_top, v), f"{v:g} m/s")
-    for ax, title in ((a1, f"every mass at {v_top:g} m/s"), (a2, f"every velocity at {m_top:g} kg")):
-        ax.axhline(limit, color="r", ls="--", lw=1, label=f"breaking force / {safety:g} = {limit:.0f} kN")
-        ax.set_xlim(0, t_end)
-        ax.set_xlabel("time after impact [s]")
-        ax.set_title(title)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7.5, loc="upper right")
+        draw(1, (m_top, v), f"{v:g} m/s")
+    t_zoom = max(0.1, 4.0 * max(t_peak)) if t_peak else 0.3
+    for col, title in ((0, f"every mass at {v_top:g} m/s"), (1, f"every velocity at {m_top:g} kg")):
+        full, zoom = axes[0][col], axes[1][col]
+        for ax in (full, zoom):
+            ax.axhline(limit, color="r", ls="--", lw=1, label=f"breaking force / {safety:g} = {limit:.0f} kN")
+            ax.grid(alpha=0.3)
+        full.set_xlim(0, t_end)
+        full.set_title(title)
+        full.legend(fontsize=7.5, loc="upper right")
+        zoom.set_xlim(0, t_zoom)
+        zoom.set_xlabel("time after impact [s]")
+        zoom.set_title(f"the first {t_zoom:g} s (dots: the output samples)", fontsize=9)
     top = max([limit] + [p / 1e3 for p in (peaks or {}).values()])
-    a1.set_ylim(-2, top * 1.55)  # room for the legend above the curves
-    a1.set_ylabel("tension of one braking rope [kN]")
-    fig.suptitle("Braking-rope tension against time (FMU ropeForce every output interval; "
+    axes[0][0].set_ylim(-2, top * 1.55)  # room for the legend above the curves
+    for row in axes:
+        row[0].set_ylabel("tension of one braking rope [kN]")
+    fig.suptitle("Braking-rope tension against time (FMU ropeForce at the output interval; "
                  "markers: the exact peakRopeForce, X above the limit)", fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
@@ -261,11 +272,18 @@ def reliability_distributions(samples: pd.DataFrame, limits, breaking_force: flo
     for ax, (col, scale, label, limit, _) in zip(axes, panels):
         x = samples[col].to_numpy(float) * scale
         x = x[np.isfinite(x)]
-        ax.hist(x, bins=min(60, max(10, int(np.sqrt(max(len(x), 1))))), color="C0", alpha=0.85)
         share = float(np.mean(x > limit)) if len(x) else float("nan")
+        # The axis ends at the 99.9th percentile (or a little past the limit): a long, thin tail
+        # (cars that run away) would squeeze the rest into a few bins. Its count is written out.
+        hi = max(float(np.quantile(x, 0.999)), 1.1 * limit) if len(x) else 1.0
+        lo = min(float(x.min()), limit) if len(x) else 0.0
+        tail = int(np.sum(x > hi))
+        ax.hist(x[x <= hi], bins=60, range=(lo, hi), color="C0", alpha=0.85)
         ax.axvline(limit, color="r", ls="--", lw=1.2)
-        ax.text(0.98, 0.95, f"limit {limit:.4g}\n{100 * share:.3g} % beyond", transform=ax.transAxes, ha="right",
-                va="top", fontsize=8, color="r", bbox={"fc": "white", "ec": "none", "alpha": 0.8})
+        note = f"limit {limit:.4g}: {100 * share:.3g} % beyond"
+        if tail:
+            note += f"\n{tail} samples above {hi:.4g} (max {x.max():.4g}) not drawn"
+        ax.set_title(note, fontsize=8, color="r")
         ax.set_xlabel(label)
         ax.set_ylabel("samples")
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))
@@ -287,13 +305,12 @@ def convergence(conv: pd.DataFrame, texts: dict, path: Path) -> Path:
         ax.plot(c["samples"], c["probability"], color="C0", lw=1.4, label="estimate")
         ax.set_xscale("log")
         ax.set_ylim(bottom=0)
-        ax.set_title(f"{mode}\n({texts.get(mode, '')})", fontsize=8)
+        last = c.iloc[-1]
+        ax.set_title(f"{mode} ({texts.get(mode, '')})\nafter {int(last['samples'])}: {last['probability']:.3g} "
+                     f"[{last['ci_low']:.3g}, {last['ci_high']:.3g}]", fontsize=8)
         ax.set_xlabel("samples")
         ax.set_ylabel("probability")
         ax.grid(alpha=0.3)
-        last = c.iloc[-1]
-        ax.text(0.98, 0.95, f"{last['probability']:.3g}\n[{last['ci_low']:.3g}, {last['ci_high']:.3g}]",
-                transform=ax.transAxes, ha="right", va="top", fontsize=8)
     axes[0].legend(fontsize=7, loc="center right")
     return _finish(fig, "Convergence of the failure probabilities (band: confidence interval)", path)
 
@@ -313,8 +330,9 @@ def sobol_bars(sobol: pd.DataFrame, path: Path) -> Path:
         ax.set_title(f"{out} ({env})", fontsize=9)
         ax.grid(alpha=0.3, axis="x")
         ax.set_xlabel("Sobol index")
-    axes[0].legend(fontsize=7, loc="lower right")
-    return _finish(fig, "Global sensitivity (SALib Sobol; bars: 95 % bootstrap intervals)", path)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper right", fontsize=8, ncol=2)
+    return _finish(fig, "Global sensitivity (SALib Sobol; whiskers: 95 % bootstrap intervals)", path, top=0.95)
 
 
 def _panel_grid(n: int, width: float, height: float, cols: int = 3):
@@ -328,7 +346,7 @@ def _panel_grid(n: int, width: float, height: float, cols: int = 3):
     return fig, flat[:n]
 
 
-def _finish(fig, title: str, path: Path) -> Path:
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+def _finish(fig, title: str, path: Path, top: float | None = None) -> Path:
+    fig.suptitle(title, fontsize=10, x=0.02 if top else 0.5, ha="left" if top else "center")
+    fig.tight_layout(rect=(0, 0, 1, top) if top else None)
     return _save(fig, path)

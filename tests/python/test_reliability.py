@@ -100,7 +100,7 @@ def _run(tmp_path, config_text, samples, *extra):
 
 
 def _fmu_arg(fmu_path):
-    return ["--fmu", str(fmu_path)]
+    return ["--fmu", str(fmu_path), "--no-figures"]  # the figures are drawn by the --sobol test below
 
 
 def test_probabilities_are_0_and_1_for_distributions_inside_and_outside_the_limits(fmu_path, tmp_path):
@@ -214,7 +214,7 @@ def test_example_config_with_sobol_ranks_mass_before_velocity_on_the_paper_grid(
     out = tmp_path / "example"
     args = reliability.parse_args(["--config", str(STUDY / "reliability_example.toml"), "--samples", "500", "--out",
                                    str(out), "--workers", "1", "--no-progress", "--sobol", "--sobol-base", "128",
-                                   "--morris-trajectories", "6", *_fmu_arg(fmu_path)])
+                                   "--morris-trajectories", "6", "--fmu", str(fmu_path)])
     res = reliability.run(args)
     for name in ("probabilities.csv", "samples.csv", "sobol.csv", "morris.csv", "convergence.csv", "report.md",
                  "distributions.png", "convergence.png", "sobol.png"):
