@@ -306,7 +306,7 @@ def convergence(conv: pd.DataFrame, texts: dict, path: Path) -> Path:
         ax.set_xscale("log")
         ax.set_ylim(bottom=0)
         last = c.iloc[-1]
-        ax.set_title(f"{mode} ({texts.get(mode, '')})\nafter {int(last['samples'])}: {last['probability']:.3g} "
+        ax.set_title(f"{mode}\n{texts.get(mode, '')}\nafter {int(last['samples'])}: {last['probability']:.3g} "
                      f"[{last['ci_low']:.3g}, {last['ci_high']:.3g}]", fontsize=8)
         ax.set_xlabel("samples")
         ax.set_ylabel("probability")
