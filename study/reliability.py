@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -62,11 +61,6 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="write the tables only (no PNG)")
     return p.parse_args(argv)
-
-
-def _s_e(values: dict) -> float:
-    a = math.radians(values["shaft.angle"])
-    return math.sin(a) - values["shaft.travelResistance"] * math.cos(a)
 
 
 def cases(config: rel.Config, inputs: pd.DataFrame, nominal: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
