@@ -241,18 +241,37 @@ def probabilities(flags: pd.DataFrame, confidence: float = 0.95, method: str = "
     return pd.DataFrame(rows, columns=["failure_mode", "probability", "ci_low", "ci_high", "samples"])
 
 
+def proportion_ci_many(k: np.ndarray, n: np.ndarray, confidence: float = 0.95, method: str = "exact"):
+    """The same intervals as `proportion_ci`, vectorized, for the convergence curves: Clopper-Pearson
+    from the beta distribution's quantiles (its definition), Wilson from its closed form."""
+    k, n = np.asarray(k, dtype=float), np.asarray(n, dtype=float)
+    alpha = 1.0 - confidence
+    if method == "exact":
+        with np.errstate(invalid="ignore"):
+            lo = np.where(k > 0, stats.beta.ppf(alpha / 2, np.maximum(k, 1e-300), n - k + 1), 0.0)
+            hi = np.where(k < n, stats.beta.ppf(1 - alpha / 2, k + 1, np.maximum(n - k, 1e-300)), 1.0)
+        return lo, hi
+    if method == "wilson":
+        z = stats.norm.ppf(1 - alpha / 2)
+        p = k / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+        return np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
+    raise ValueError(f"unknown interval method {method!r} (exact, wilson)")
+
+
 def convergence(flags: pd.DataFrame, points: int = 40, confidence: float = 0.95, method: str = "exact") -> pd.DataFrame:
     """The running estimate and its interval after the first n samples, at log-spaced n."""
     n_total = len(flags)
     ns = np.unique(np.geomspace(min(10, n_total), n_total, points).astype(int))
-    counts = flags.cumsum().to_numpy()
-    rows = []
-    for n in ns:
-        for j, mode in enumerate(flags.columns):
-            k = int(counts[n - 1, j])
-            lo, hi = proportion_ci(k, int(n), confidence, method)
-            rows.append({"samples": int(n), "failure_mode": mode, "probability": k / n, "ci_low": lo, "ci_high": hi})
-    return pd.DataFrame(rows)
+    counts = flags.cumsum().to_numpy()[ns - 1]
+    frames = []
+    for j, mode in enumerate(flags.columns):
+        k = counts[:, j].astype(float)
+        lo, hi = proportion_ci_many(k, ns, confidence, method)
+        frames.append(pd.DataFrame({"samples": ns, "failure_mode": mode, "probability": k / ns, "ci_low": lo,
+                                    "ci_high": hi}))
+    return pd.concat(frames, ignore_index=True)
 
 
 # ---------------------------------------------------------------- global sensitivity (SALib)

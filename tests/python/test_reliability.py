@@ -187,6 +187,22 @@ above = {L!r}
     assert p_cf(L * 1.02) - 0.03 < p_sim < p_cf(L / 1.02) + 0.03
 
 
+def test_convergence_intervals_are_scipys_binomtest_intervals():
+    # The convergence curves use a vectorized form (beta quantiles, Wilson's closed form); they must
+    # give scipy.stats.binomtest's intervals, which the probability table reports.
+    for method in ("exact", "wilson"):
+        for n in (1, 9, 400, 5000):
+            for k in sorted({0, 1, n // 3, n - 1, n}):
+                lo, hi = rel.proportion_ci_many([k], [n], 0.95, method)
+                assert (lo[0], hi[0]) == pytest.approx(rel.proportion_ci(k, n, 0.95, method), abs=1e-9), (method, n, k)
+    flags = pd.DataFrame({"a": np.arange(1000) % 7 == 0, "b": np.zeros(1000, bool)})
+    conv = rel.convergence(flags).groupby("failure_mode").last()
+    table = rel.probabilities(flags).set_index("failure_mode")
+    for col in ("probability", "ci_low", "ci_high"):
+        assert list(conv[col]) == pytest.approx(list(table[col]), abs=1e-9)
+    assert table.loc["a", "probability"] == 143 / 1000
+
+
 # ---------------------------------------------------------------- SALib on a known function
 def test_sobol_and_morris_of_an_additive_function():
     # f = x1 + 2 x2 + 3 x3 + 0 x4 on the unit cube: Var = (1 + 4 + 9) / 12, S_i = ST_i = a_i^2 / 14;
