@@ -170,6 +170,9 @@ def write_report(path, s: dict) -> str:
     add("")
     add("![Rope force against time](rope_force_time.png)")
     add("")
+    add("The curves are `ropeForce` at the output interval, which cuts off the top of the sharp first peak "
+        "(lower panels); the markers are the exact `peakRopeForce`, the value the design check uses.")
+    add("")
     lim = s["limits"]
     add(f"Checks per cell: braking distance within MT933's {lim.distance_min:g}–{lim.distance_max:g} m band; "
         f"breaking force ({s['breaking_force'] / 1e3:g} kN) / peak rope force ≥ {lim.safety_factor:g}; "
