@@ -10,6 +10,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
@@ -94,28 +95,61 @@ def distance_vs_mass(grid: pd.DataFrame, path: Path) -> Path:
 
 
 def rope_force_vs_time(
-    series: dict, masses: Sequence[float], velocities: Sequence[float], breaking_force: float, safety: float, path: Path
+    series: dict, masses: Sequence[float], velocities: Sequence[float], breaking_force: float, safety: float, path: Path,
+    peaks: dict | None = None,
 ) -> Path:
     """Rope tension against time: every mass at the highest velocity, every velocity at the
-    highest mass."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    highest mass; the lower row zooms into the first, sharp tension peak. The curves are the FMU's
+    samples at the output interval, which can miss the top of that peak; `peaks[(m, v)]` (the FMU's
+    exact `peakRopeForce`) is drawn as a marker at the time of the highest sample and given in the
+    legend, so that the figure agrees with the tables (the design check uses `peakRopeForce`)."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.2), sharey=True, gridspec_kw={"height_ratios": [1.15, 1]})
     v_top, m_top = max(velocities), max(masses)
     t_end = max(_arrest_horizon(series[(m, v)]) for m in masses for v in velocities)
+    limit = breaking_force / safety / 1e3
+    t_peak = []
+
+    def draw(col, key, label):
+        s = series[key]
+        t, f = np.asarray(s["time"], float), np.asarray(s["ropeForce"], float) / 1e3
+        full, zoom = axes[0][col], axes[1][col]
+        (line,) = full.plot(t, f, lw=1.2)
+        zoom.plot(t, f, lw=1.2, color=line.get_color(), marker=".", ms=3)
+        peak = peaks.get(key) if peaks else None
+        if peak is None:
+            line.set_label(label)
+            return
+        k = int(np.argmax(f))
+        t_peak.append(t[k])
+        p = peak / 1e3
+        over = p > limit
+        for ax in (full, zoom):
+            ax.plot([t[k]], [p], ls="none", marker="X" if over else "v", ms=9 if over else 7, color=line.get_color(),
+                    mec="k", mew=0.7, zorder=5)
+        line.set_label(f"{label}: peak {p:.1f} kN{' > limit' if over else ''}")
+
     for m in masses:
-        s = series[(m, v_top)]
-        a1.plot(s["time"], np.asarray(s["ropeForce"]) / 1e3, label=f"{m:g} kg")
+        draw(0, (m, v_top), f"{m:g} kg")
     for v in velocities:
-        s = series[(m_top, v)]
-        a2.plot(s["time"], np.asarray(s["ropeForce"]) / 1e3, label=f"{v:g} m/s")
-    for ax, title in ((a1, f"every mass at {v_top:g} m/s"), (a2, f"every velocity at {m_top:g} kg")):
-        ax.axhline(breaking_force / safety / 1e3, color="r", ls="--", lw=1, label=f"breaking force / {safety:g}")
-        ax.set_xlim(0, t_end)
-        ax.set_xlabel("time after impact [s]")
-        ax.set_title(title)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    a1.set_ylabel("tension of one braking rope [kN]")
-    fig.suptitle("Braking-rope tension against time (FMU ropeForce)")
+        draw(1, (m_top, v), f"{v:g} m/s")
+    t_zoom = max(0.1, 4.0 * max(t_peak)) if t_peak else 0.3
+    for col, title in ((0, f"every mass at {v_top:g} m/s"), (1, f"every velocity at {m_top:g} kg")):
+        full, zoom = axes[0][col], axes[1][col]
+        for ax in (full, zoom):
+            ax.axhline(limit, color="r", ls="--", lw=1, label=f"breaking force / {safety:g} = {limit:.0f} kN")
+            ax.grid(alpha=0.3)
+        full.set_xlim(0, t_end)
+        full.set_title(title)
+        full.legend(fontsize=7.5, loc="upper right")
+        zoom.set_xlim(0, t_zoom)
+        zoom.set_xlabel("time after impact [s]")
+        zoom.set_title(f"the first {t_zoom:g} s (dots: the output samples)", fontsize=9)
+    top = max([limit] + [p / 1e3 for p in (peaks or {}).values()])
+    axes[0][0].set_ylim(-2, top * 1.55)  # room for the legend above the curves
+    for row in axes:
+        row[0].set_ylabel("tension of one braking rope [kN]")
+    fig.suptitle("Braking-rope tension against time (FMU ropeForce at the output interval; "
+                 "markers: the exact peakRopeForce, X above the limit)", fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -203,6 +237,7 @@ def montecarlo(samples: pd.DataFrame, breaking_force: float, safety: float, limi
     a2.set_xlabel("peak rope force [kN]")
     for ax in (a1, a2):
         ax.set_ylabel("samples")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.grid(alpha=0.3)
     fig.suptitle(f"Monte-Carlo over tolerances, {len(samples)} FMU runs (dashed: limits)")
     fig.tight_layout()
@@ -220,4 +255,98 @@ def field(df: pd.DataFrame, path: Path) -> Path:
     ax.set_title("Field comparison")
     ax.grid(alpha=0.3)
     fig.tight_layout()
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------- the reliability study
+def reliability_distributions(samples: pd.DataFrame, limits, breaking_force: float, path: Path) -> Path:
+    """Histograms of the braking distance, the peak rope force and the peak deceleration of every
+    sample, with the limits (dashed) and the share of samples beyond each."""
+    n = len(samples)
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    panels = [
+        ("brakingDistance", 1.0, "braking distance [m]", limits.braking_distance_max, ">"),
+        ("peakRopeForce", 1e-3, "peak rope force [kN]", breaking_force / limits.rope_safety_factor_min / 1e3, ">"),
+        ("peakDeceleration", 1.0, "peak deceleration [m/s²]", limits.peak_deceleration_max, ">"),
+    ]
+    for ax, (col, scale, label, limit, _) in zip(axes, panels):
+        x = samples[col].to_numpy(float) * scale
+        x = x[np.isfinite(x)]
+        share = float(np.mean(x > limit)) if len(x) else float("nan")
+        # The axis ends at the 99.9th percentile (or a little past the limit): a long, thin tail
+        # (cars that run away) would squeeze the rest into a few bins. Its count is written out.
+        hi = max(float(np.quantile(x, 0.999)), 1.1 * limit) if len(x) else 1.0
+        lo = min(float(x.min()), limit) if len(x) else 0.0
+        tail = int(np.sum(x > hi))
+        ax.hist(x[x <= hi], bins=60, range=(lo, hi), color="C0", alpha=0.85)
+        ax.axvline(limit, color="r", ls="--", lw=1.2)
+        note = f"limit {limit:.4g}: {100 * share:.3g} % beyond"
+        if tail:
+            note += f"\n{tail} samples above {hi:.4g} (max {x.max():.4g}) not drawn"
+        ax.set_title(note, fontsize=8, color="r")
+        ax.set_xlabel(label)
+        ax.set_ylabel("samples")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"Distributions over {n} FMU runs (dashed: limits; peak rope force limit: the smallest "
+                 "breaking force / safety factor)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def convergence(conv: pd.DataFrame, texts: dict, path: Path) -> Path:
+    """The running estimate of every failure probability and its confidence band against the
+    number of samples (log scale)."""
+    modes = list(dict.fromkeys(conv["failure_mode"]))
+    fig, axes = _panel_grid(len(modes), 4.6, 3.1)
+    for ax, mode in zip(axes, modes):
+        c = conv[conv["failure_mode"] == mode]
+        ax.fill_between(c["samples"], c["ci_low"], c["ci_high"], color="C0", alpha=0.25, lw=0, label="interval")
+        ax.plot(c["samples"], c["probability"], color="C0", lw=1.4, label="estimate")
+        ax.set_xscale("log")
+        ax.set_ylim(bottom=0)
+        last = c.iloc[-1]
+        ax.set_title(f"{mode}\n{texts.get(mode, '')}\nafter {int(last['samples'])}: {last['probability']:.3g} "
+                     f"[{last['ci_low']:.3g}, {last['ci_high']:.3g}]", fontsize=8)
+        ax.set_xlabel("samples")
+        ax.set_ylabel("probability")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="center right")
+    return _finish(fig, "Convergence of the failure probabilities (band: confidence interval)", path)
+
+
+def sobol_bars(sobol: pd.DataFrame, path: Path) -> Path:
+    """First- and total-order Sobol indices with their intervals, one panel per envelope and
+    output."""
+    groups = list(sobol.groupby(["envelope", "output"], sort=False))
+    fig, axes = _panel_grid(len(groups), 5.0, 3.6)
+    for ax, ((env, out), t) in zip(axes, groups):
+        t = t.sort_values("ST", ascending=True)
+        y = np.arange(len(t))
+        ax.barh(y - 0.2, t["S1"], 0.4, xerr=t["S1_conf"], label="first order S1", color="C0", capsize=2)
+        ax.barh(y + 0.2, t["ST"], 0.4, xerr=t["ST_conf"], label="total order ST", color="C1", capsize=2)
+        ax.set_yticks(y, [p.replace("absorber.", "abs.") for p in t["parameter"]], fontsize=8)
+        ax.set_xlim(min(0.0, float((t["S1"] - t["S1_conf"]).min())) - 0.02, 1.05)
+        ax.set_title(f"{out} ({env})", fontsize=9)
+        ax.grid(alpha=0.3, axis="x")
+        ax.set_xlabel("Sobol index")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper right", fontsize=8, ncol=2)
+    return _finish(fig, "Global sensitivity (SALib Sobol; whiskers: 95 % bootstrap intervals)", path, top=0.95)
+
+
+def _panel_grid(n: int, width: float, height: float, cols: int = 3):
+    """A figure of n panels, `cols` to a row; the spare panels of the last row are hidden."""
+    cols = min(cols, n)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows), squeeze=False)
+    flat = [ax for row in axes for ax in row]
+    for ax in flat[n:]:
+        ax.axis("off")
+    return fig, flat[:n]
+
+
+def _finish(fig, title: str, path: Path, top: float | None = None) -> Path:
+    fig.suptitle(title, fontsize=10, x=0.02 if top else 0.5, ha="left" if top else "center")
+    fig.tight_layout(rect=(0, 0, 1, top) if top else None)
     return _save(fig, path)
