@@ -3,7 +3,7 @@
 //! Only the mapping between the table and the physics lives here.
 
 use crate::generated::{parameter_name, vr, GUID};
-use crate::physics::{Hoist, HoistError, Outputs, Params};
+use crate::physics::{Hoist, HoistError, Outputs};
 use crate::variables::{MODEL_INFO, VARIABLES};
 use fmi_layer::fmi::model::{Model, ModelError, Values};
 use model_description::{ModelInfo, VarDef};
@@ -119,6 +119,7 @@ impl Model for HoistWinch {
 mod tests {
     use super::*;
     use crate::generated::PARAMETER_FIELDS;
+    use crate::physics::Params;
     use model_description::{Causality, VarType};
 
     #[test]
