@@ -1,4 +1,4 @@
-"""The arrest model of MODEL.md written directly in SciPy, as an engineer would.
+"""The arrest model of docs/MODEL.md written directly in SciPy, as an engineer would.
 
 Four states (x, v, p, w), `solve_ivp` with terminal event functions for every stick/slip and
 stop/release switch, the integration restarted after each event in the new mode. The rope's
@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 
 @dataclass(frozen=True)
 class Params:
-    """MODEL.md's default scenario (SI units, angle in degrees)."""
+    """docs/MODEL.md's default scenario (SI units, angle in degrees)."""
 
     mass: float = 3000.0
     initial_velocity: float = 5.0

@@ -1,7 +1,7 @@
 //! TramcarBrake: runaway-tramcar arresting equipment as an FMI 2.0 Co-Simulation FMU.
 //!
 //! Layers, each calling only downward:
-//! - [`physics`]: the arrest model of MODEL.md (pure Rust, no FMI words) and its
+//! - [`physics`]: the arrest model of docs/MODEL.md (pure Rust, no FMI words) and its
 //!   event-located Dormand-Prince integrator ([`solver`]);
 //! - [`model`]: `TramcarBrake`, the physics behind the generic layer's `Model` trait;
 //! - [`fmi`]: the generic FMI 2.0 layer (state machine, logging, value-reference dispatch)

@@ -23,7 +23,7 @@ from scipy import stats
 RUNUP = "runup.length"
 
 # The default scatter, as the paper study's Monte-Carlo (tramcar_analysis.Tolerances): uniform
-# within +-tolerance of the nominal value (the FMU's start value, MODEL.md's default scenario).
+# within +-tolerance of the nominal value (the FMU's start value, docs/MODEL.md's default scenario).
 DEFAULT_DISTRIBUTIONS = {
     "tramcar.mass": {"kind": "uniform", "rel": 0.05},
     "absorber.springPreload": {"kind": "uniform", "rel": 0.10},

@@ -156,7 +156,7 @@ def write_report(path, s: dict) -> str:
     # ---------------------------------------------------------------- Table 6
     add("## Braking-distance formulas (paper's Table 6) — `formula.csv`, `formula_summary.csv`")
     add("")
-    add("The closed form is the FMU's own calculated parameter `estimatedBrakingDistance` (MODEL.md's "
+    add("The closed form is the FMU's own calculated parameter `estimatedBrakingDistance` (docs/MODEL.md's "
         "energy balance, not the paper's lost equation 10); the regressions are fitted to `grid.csv` by "
         "least squares on the relative error. Error = |formula − simulation| / simulation.")
     add("")

@@ -26,7 +26,7 @@ const RAMP_START: [(u32, f64); 3] = [
 const SLOPE: f64 = 1000.0;
 const RAMP_STOP: f64 = 2.0;
 
-/// Position and velocity at `t` under `F = SLOPE t` from MODEL.md, phase 1: at rest until
+/// Position and velocity at `t` under `F = SLOPE t` from docs/MODEL.md, phase 1: at rest until
 /// `m g sin a + F = f m g cos a`, then `m v' = m g sin a - f m g cos a + F`.
 fn ramp_closed_form(t: f64) -> (f64, f64) {
     let (m, g, f) = (3000.0, 9.81, 0.015);

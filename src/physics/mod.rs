@@ -1,4 +1,4 @@
-//! The arrest physics of MODEL.md: parameters, the hybrid model (modes, equations of motion,
+//! The arrest physics of docs/MODEL.md: parameters, the hybrid model (modes, equations of motion,
 //! event functions, mode transitions, energy account) and its simulation. Pure Rust; no FMI.
 //!
 //! The rooms, in the order a run uses them:

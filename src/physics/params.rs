@@ -19,7 +19,7 @@ macro_rules! declare_params {
         }
 
         impl Default for Params {
-            /// The calibrated defaults of MODEL.md.
+            /// The calibrated defaults of docs/MODEL.md.
             fn default() -> Params {
                 Params {
                     $( $field: $default, )*
@@ -97,7 +97,7 @@ impl ParamType for u32 {
 }
 
 declare_params! {
-    /// Every constant of the arrest model, with the calibrated defaults of MODEL.md. Units are SI
+    /// Every constant of the arrest model, with the calibrated defaults of docs/MODEL.md. Units are SI
     /// except `shaft_angle_deg`.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Params {

@@ -7,7 +7,7 @@ use super::modes::{Car, Phase, Roller, Rope};
 use super::state::*;
 use crate::solver::System;
 
-/// What the model reports at the current time (MODEL.md, "What the model reports").
+/// What the model reports at the current time (docs/MODEL.md, section 7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outputs {
     pub time: f64,
@@ -87,7 +87,7 @@ pub struct EnergyAccount {
     pub rope_elastic: f64,
     /// Kinetic and elastic energy lost when the rope breaks or its end is anchored (exhaustion).
     pub event_losses: f64,
-    /// Work of the terms MODEL.md neglects in the equations of motion (the rope span's changing
+    /// Work of the terms docs/MODEL.md neglects in the equations of motion (the rope span's changing
     /// length: d(m_r)/dt in the kinetic energy and dk/dt in the elastic energy). Small.
     pub neglected_terms: f64,
 }

@@ -1,5 +1,5 @@
 //! Physics checks: closed forms, energy balance, an independent tight-tolerance integration,
-//! the reference figures of MODEL.md, scenarios with a known outcome, cut independence.
+//! the reference figures of docs/MODEL.md, scenarios with a known outcome, cut independence.
 
 use super::*;
 
@@ -408,7 +408,7 @@ fn events_come_in_time_order_and_the_absorbers_stick_at_the_end() {
     );
 }
 
-/// An independent integration written straight from MODEL.md's equations: classic fixed-step
+/// An independent integration written straight from docs/MODEL.md's equations: classic fixed-step
 /// RK4, the rope law with its clamp written as one formula, the stick/slip switches tested
 /// after each step. Crude but independent of the production integrator, event location and
 /// frozen-mode logic; it runs from the impact to the first stop of the car.

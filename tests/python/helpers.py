@@ -1,6 +1,6 @@
-"""Helpers shared by the test modules: running the FMU with fmpy and the closed forms of MODEL.md.
+"""Helpers shared by the test modules: running the FMU with fmpy and the closed forms of docs/MODEL.md.
 
-Everything here is written from /work/shared/MODEL.md (the physics spec), independently of the
+Everything here is written from the project's specification of the physics (docs/MODEL.md; originally the docs/MODEL.md the project was given), independently of the
 Rust code, so that the tests compare the FMU against the spec and not against itself.
 """
 
@@ -41,7 +41,7 @@ OUTPUTS = [
     "rope.stiffness",
 ]
 
-# MODEL.md, "Default scenario (calibrated)": the spec's defaults, in the FMU's units.
+# docs/MODEL.md, section 8 (parameters, defaults and calibration): the spec's defaults, in the FMU's units.
 SPEC_DEFAULTS = {
     "tramcar.mass": 3000.0,
     "tramcar.initialVelocity": 5.0,
@@ -144,7 +144,7 @@ class Params:
             breaking=v["rope.breakingForce"],
         )
 
-    # ---- derived quantities, straight from MODEL.md
+    # ---- derived quantities, straight from docs/MODEL.md
     @property
     def M(self) -> float:
         return self.m + self.md
@@ -175,7 +175,7 @@ class Params:
         return self.M * self.g * self.s_e
 
     def estimated_braking_distance(self) -> float:
-        """MODEL.md's closed form S for startPosition = 0 and F_ext = 0."""
+        """docs/MODEL.md's closed form S for startPosition = 0 and F_ext = 0."""
         denominator = self.N * self.Fk - self.M * self.g * self.s_e
         if denominator <= 0.0:
             return math.inf

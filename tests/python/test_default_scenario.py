@@ -26,7 +26,7 @@ def test_calculated_parameters_follow_the_formulas(sim, p):
         {},
         ["absorber.brakingForce", "absorber.breakawayForce", "rope.stiffness", "gravityDrive", "estimatedBrakingDistance"],
     )
-    # MODEL.md: F_k = 14.22 kN, F_s = 17.06 kN, k0 = 0.85 MN/m with the defaults.
+    # docs/MODEL.md: F_k = 14.22 kN, F_s = 17.06 kN, k0 = 0.85 MN/m with the defaults.
     assert got["absorber.brakingForce"] == pytest.approx(14220.0, rel=1e-12)
     assert got["absorber.breakawayForce"] == pytest.approx(17064.0, rel=1e-12)
     assert got["rope.stiffness"] == pytest.approx(0.85e6, rel=1e-12)
@@ -126,7 +126,7 @@ def test_absorbed_energy_is_bounded_by_the_energy_supplied(default_run, p):
     the balance (rope damping, track resistance on the rebound, the kinetic and elastic energy left
     at rest) is >= 0, so
         W_abs <= 1/2 M v1^2 + N rho l0 v1^2 / 6 + N T0^2 / (2 k0) + M g s_e S  (+ E_l).
-    E_l: MODEL.md neglects the terms from dl/dp in the equations of motion; with the mass matrix
+    E_l: docs/MODEL.md neglects the terms from dl/dp in the equations of motion; with the mass matrix
     M(l) of the kinetic energy, d/dt(1/2 q' M q') = (work of the forces) + 1/2 q' (dM/dt) q', so
     the model gains E_l = N rho / 6 * integral of w (v^2 + v w + w^2) dt >= 0 (an upper bound for
     whichever way the FMU treats those terms). It is evaluated here from the 1 ms samples, doubled
@@ -163,7 +163,7 @@ def test_two_runs_are_identical(sim, default_run):
 
 
 def test_run_up_from_above_the_door_matches_the_activation_velocity(sim):
-    """MODEL.md phase 1: from rest at x = -L the car reaches the door with v^2 = 2 g L s_e.
+    """docs/MODEL.md phase 1: from rest at x = -L the car reaches the door with v^2 = 2 g L s_e.
 
     So a run-up over L = 5 m from rest brakes exactly like a car that starts at the door with
     that velocity (the impact is an event located by the integrator, tolerance 1e-8).

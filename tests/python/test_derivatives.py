@@ -2,7 +2,7 @@
 output derivatives (maxOutputDerivativeOrder, fmi2GetRealOutputDerivatives) through fmpy.
 
 The ramp cases start the car at rest 5 m above the door on a shaft of 0.5 deg, where track
-stiction holds it (sin a < f cos a, MODEL.md phase 1) until the external force F = 1000 N/s * t
+stiction holds it (sin a < f cos a, docs/MODEL.md phase 1) until the external force F = 1000 N/s * t
 overcomes m g (f cos a - sin a); from then on m v' = m g sin a - f m g cos a + F, which gives the
 closed form below.
 """

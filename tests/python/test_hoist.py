@@ -251,7 +251,7 @@ def test_car_follows_the_hoist_setpoint_before_the_failure(coupled, scenario):
 def test_door_arrival_velocity_is_measured_exactly(coupled):
     """The bisection on the FMU state against two closed forms: constant acceleration from the
     last sample before the door (v² = v_k² - 2 a x_k), and the free run from the turning point
-    above the door (v² = 2 g (sin α - f cos α) (0 - x_turn)) of MODEL.md's approach phase."""
+    above the door (v² = 2 g (sin α - f cos α) (0 - x_turn)) of docs/MODEL.md's approach phase."""
     t, c = coupled.time, coupled.columns
     k = max(i for i, ti in enumerate(t) if ti < coupled.door_time and c["tramcar.position"][i] < 0.0)
     x_k, v_k, a_k = c["tramcar.position"][k], c["tramcar.velocity"][k], c["tramcar.acceleration"][k]

@@ -14,7 +14,7 @@ import pytest
 
 from helpers import SPEC_DEFAULTS
 
-# MODEL.md, "The FMU's variables": (causality, type) of every variable the spec names.
+# docs/MODEL.md, section 8 and the README's variable table: (causality, type) of every variable the spec names.
 SPEC_VARIABLES = {
     **{
         name: ("parameter", "Real")
@@ -152,7 +152,7 @@ def test_unit_definitions(xml_root):
 
 
 def test_variables_match_the_spec(model_description):
-    """Every variable MODEL.md names is there with its causality and type; the only others are
+    """Every variable docs/MODEL.md names is there with its causality and type; the only others are
     Real locals (the further continuous states, their derivatives and the energy account)."""
     have = {v.name: (v.causality, v.type) for v in model_description.modelVariables}
     assert {k: have.get(k) for k in SPEC_VARIABLES} == SPEC_VARIABLES

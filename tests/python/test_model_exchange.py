@@ -28,7 +28,7 @@ from helpers import LoggedSlave, final, rel_diff
 
 FIGURES = ["brakingDistance", "peakRopeForce", "arrestTime"]
 RECORDED = FIGURES + ["arrested"]
-# MODEL.md's default grid: 1000 .. 5000 kg x 3 .. 7 m/s
+# docs/MODEL.md's default grid: 1000 .. 5000 kg x 3 .. 7 m/s
 GRID = [(m, v) for m in (1000.0, 2000.0, 3000.0, 4000.0, 5000.0) for v in (3.0, 4.0, 5.0, 6.0, 7.0)]
 CVODE_RTOL = 1e-8
 # fmpy's Euler takes one step per output interval; its events fall on step ends

@@ -1,4 +1,4 @@
-"""The FMU against MODEL.md's reference figures and closed form over the paper's 5 x 5 study.
+"""The FMU against docs/MODEL.md's reference figures and closed form over the paper's 5 x 5 study.
 
 The reference figures come from an independent simulation of the same equations; the closed form
 `estimatedBrakingDistance` is within about 1 % of the full simulation on the default grid
@@ -56,7 +56,7 @@ def test_every_cell_is_arrested(grid):
 
 def test_closed_form_matches_simulation_on_the_grid(grid, sim):
     S, E, _ = grid
-    # The FMU's estimate is the formula of MODEL.md (independently coded in helpers.py).
+    # The FMU's estimate is the formula of docs/MODEL.md (independently coded in helpers.py).
     for i, m in enumerate(MASSES):
         for j, v0 in enumerate(VELOCITIES):
             expected = sim.params({"tramcar.mass": m, "tramcar.initialVelocity": v0}).estimated_braking_distance()
@@ -76,7 +76,7 @@ def test_grid_is_monotonic(grid):
 
 
 def test_range_analysis_and_variance_match_the_calibration(grid):
-    """MODEL.md: mass F ~ 14.4, velocity F ~ 7.6, R_mass ~ 5.0 m, R_velocity ~ 3.6 m (one run per cell)."""
+    """docs/MODEL.md: mass F ~ 14.4, velocity F ~ 7.6, R_mass ~ 5.0 m, R_velocity ~ 3.6 m (one run per cell)."""
     S, _, _ = grid
     a, b = S.shape
     grand = S.mean()

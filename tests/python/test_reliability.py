@@ -4,7 +4,7 @@
 - the fast path's final outputs equal simulate_fmu's (the study's old path) to the last bit;
 - failure probabilities of cases with known answers: a distribution entirely inside / outside a
   limit gives 0 / 1 with the Clopper-Pearson bounds written out by hand; an exceedance probability
-  that follows from MODEL.md's closed form (the FMU's estimatedBrakingDistance);
+  that follows from docs/MODEL.md's closed form (the FMU's estimatedBrakingDistance);
 - Sobol indices and Morris effects of a small additive function with known values;
 - the Dask path and the process pool give the in-process numbers.
 """
@@ -138,7 +138,7 @@ above = 0.01
 
 
 def _closed_form_coefficients(md_start):
-    """MODEL.md: S = [M v1^2 lambda / 2 + N (F_k - T0)^2 / (2 k0)] / (N F_k - M g s_e), v1 = m v0 / M,
+    """docs/MODEL.md: S = [M v1^2 lambda / 2 + N (F_k - T0)^2 / (2 k0)] / (N F_k - M g s_e), v1 = m v0 / M,
     written as S = A v0^2 + B for the FMU's default parameters."""
     g = md_start
     m, md = g["tramcar.mass"], g["door.mass"]
