@@ -103,7 +103,8 @@ impl Arrest {
         Ok(())
     }
 
-    /// Apply mode switches until every event function of the current mode is >= 0.
+    /// Apply mode switches until every event function of the current mode is >= 0 and a car
+    /// at rest is in the mode its forces give it.
     pub(super) fn settle(
         &mut self,
         t: f64,
@@ -115,14 +116,35 @@ impl Arrest {
             let mut g = [0.0; MAX_EVENTS];
             self.frozen().events(t, y, &mut g);
             match (0..n).find(|&i| g[i] < 0.0) {
-                None => return Ok(()),
                 Some(i) => {
                     self.count_event(t)?;
                     self.apply(kinds[i], t, y, event);
                 }
+                None if self.misclassified_at_rest(t, y) => {
+                    self.count_event(t)?;
+                    self.apply(Event::CarStop, t, y, event);
+                }
+                None => return Ok(()),
             }
         }
         Err(SimError::EventLoop { t, events: 64 })
+    }
+
+    /// Whether the car is at rest (v = 0) in a moving mode other than the one its forces give
+    /// it: held by stiction, or moving the other way. The event function of the car stop is
+    /// 0 there, not negative, so without this the first step would make the stop, after the
+    /// outputs at the current time were reported in the wrong mode. It happens when the
+    /// forces change on a car at rest: the external force set at the start (the run is
+    /// classified without it) or at the instant of a stop. The decision is the car stop's
+    /// own, so a car it has just released is never re-examined into a loop.
+    fn misclassified_at_rest(&self, t: f64, y: &[f64; NS]) -> bool {
+        match self.mode.car {
+            Car::Moving(dir) if y[VELOCITY] == 0.0 => {
+                let (force, limit) = self.frozen().car_holding(t, y);
+                force.abs() <= limit || Dir::of(force) != dir
+            }
+            _ => false,
+        }
     }
 
     /// Apply one mode switch at time `t` to the state `y` (in place).

@@ -725,3 +725,103 @@ fn peaks_agree_with_a_finely_sampled_maximum() {
         assert_eq!(one.peak_deceleration, o.peak_deceleration);
     }
 }
+
+/// The start of a run (issue 16): the mode at t = 0 is the one the first step uses, with the
+/// external force set at the start, so that the outputs at t = 0 agree with the motion after.
+fn started(p: Params, force: f64) -> Arrest {
+    let mut a = Arrest::new(p, Arrest::DEFAULT_TOLERANCE).unwrap();
+    a.set_external_force(force, &mut |_| {}).unwrap();
+    a
+}
+
+#[test]
+fn a_car_held_at_rest_by_the_force_set_at_the_start_does_not_accelerate_at_t0() {
+    let p = Params {
+        start_position: -20.0,
+        initial_velocity: 0.0,
+        ..Params::default()
+    };
+    // the hoist holds the car: gravity 10065 N downhill, 10 kN uphill, stiction 414 N
+    let mut a = started(p, -1e4);
+    assert_eq!(a.mode().car, Car::Stuck);
+    let o = a.outputs();
+    assert_eq!((o.acceleration, a.rates().acceleration), (0.0, 0.0));
+    assert!(!o.slipping && !o.arrested, "{o:?}");
+    let mut events = vec![];
+    for t in [1e-9, 0.01, 1.0, 10.0] {
+        a.advance_to(t, &mut |m| events.push(m.to_string()))
+            .unwrap();
+        let o = a.outputs();
+        assert_eq!(
+            (o.position, o.velocity, o.acceleration),
+            (-20.0, 0.0, 0.0),
+            "{t}"
+        );
+    }
+    assert!(events.is_empty(), "{events:?}");
+}
+
+#[test]
+fn a_car_released_by_the_force_set_at_the_start_accelerates_from_t0() {
+    let held = Params {
+        start_position: -20.0,
+        initial_velocity: 0.0,
+        shaft_angle_deg: 0.5,
+        ..Params::default()
+    };
+    let free = Params {
+        shaft_angle_deg: 20.0,
+        ..held
+    };
+    // released downhill by the force (gravity alone cannot: 257 N < 414 N), and pulled uphill
+    // against gravity (which alone releases the car downhill)
+    for (p, force, dir) in [
+        (held, 1000.0, Dir::Downhill),
+        (free, 0.0, Dir::Downhill),
+        (free, -2e4, Dir::Uphill),
+    ] {
+        let mut a = started(p, force);
+        assert_eq!(a.mode().car, Car::Moving(dir), "{force}");
+        let drive = p.mass * p.gravity * p.shaft_angle().sin() + force;
+        let resistance = p.travel_resistance * p.mass * p.gravity * p.shaft_angle().cos();
+        let expected = (drive - dir.sign() * resistance) / p.mass;
+        let a0 = a.outputs().acceleration;
+        assert!(rel(a0, expected) < 1e-12, "{force}: {a0} vs {expected}");
+        assert_eq!(a.rates().acceleration, a0);
+        a.advance_to(0.01, &mut |_| {}).unwrap();
+        let o = a.outputs();
+        assert_eq!(o.acceleration, a0, "{force}");
+        assert!(rel(o.velocity, a0 * 0.01) < 1e-9, "{force}: {o:?}");
+    }
+}
+
+#[test]
+fn a_car_at_the_door_at_t0_is_braked_from_t0() {
+    for force in [0.0, -3000.0, 3000.0] {
+        let p = Params::default();
+        let a = started(p, force);
+        assert_eq!(a.mode().phase, Phase::Braking);
+        assert_eq!(a.impact_time(), 0.0);
+        let o0 = a.outputs();
+        assert_eq!(o0.velocity, p.velocity_after_impact(p.initial_velocity));
+        assert!(!o0.slack && !o0.arrested, "{force}: {o0:?}");
+        // the outputs at t = 0 are the limits of those just after (the acceleration
+        // extrapolated linearly from two instants after)
+        let mut b = a.clone();
+        let h = 1e-9;
+        b.advance_to(h, &mut |_| {}).unwrap();
+        let o1 = b.outputs();
+        assert_eq!(b.mode(), a.mode(), "{force}");
+        assert_eq!(
+            (o0.slipping, o0.slack, o0.arrested),
+            (o1.slipping, o1.slack, o1.arrested)
+        );
+        b.advance_to(2.0 * h, &mut |_| {}).unwrap();
+        let limit = 2.0 * o1.acceleration - b.outputs().acceleration;
+        assert!(
+            rel(limit, o0.acceleration) < 1e-9,
+            "{force}: {} vs {limit}",
+            o0.acceleration
+        );
+    }
+}
