@@ -65,8 +65,14 @@ fn me_start(reals: &[(u32, f64)]) -> (Vec<f64>, Vec<f64>, f64) {
     assert_eq!(s, OK);
     assert_eq!(info.newDiscreteStatesNeeded, 0);
     assert_eq!(f.enter_continuous_time_mode(), OK);
+    // every mode holds (the last indicator, the rate of the rope force, is 0 where the rope
+    // force starts from 0 at t = 0)
     let z = f.indicators();
-    assert!(z.iter().all(|&z| z > 0.0), "indicators at t = 0: {z:?}");
+    let (modes, rate) = z.split_at(z.len() - 1);
+    assert!(
+        modes.iter().all(|&z| z > 0.0) && rate[0] >= 0.0,
+        "indicators at t = 0: {z:?}"
+    );
     (f.derivatives(), z, f.real(vr::TRAMCAR_ACCELERATION))
 }
 
@@ -122,7 +128,11 @@ fn a_car_held_at_rest_reports_no_acceleration_at_t0_or_after() {
     assert_eq!(f.new_discrete_states().0, OK);
     assert_eq!(f.enter_continuous_time_mode(), OK);
     assert_eq!(f.derivatives()[VELOCITY], 0.0);
-    assert!(f.indicators().iter().all(|&z| z > 0.0));
+    assert!(
+        f.indicators().iter().all(|&z| z > 0.0),
+        "{:?}",
+        f.indicators()
+    );
 }
 
 #[test]
@@ -189,4 +199,15 @@ fn a_car_at_the_door_at_t0_is_braked_from_t0() {
         // braking: the impact indicator is no longer active
         assert_eq!(z[0], 1.0);
     }
+    // at rest at the door on a rope without pretension: gravity releases the car, which
+    // stretches the straight rope from t = 0 on (not slack at t = 0, not slack after)
+    let reals = [(vr::TRAMCAR_INITIAL_VELOCITY, 0.0), (vr::ROPE_PRELOAD, 0.0)];
+    let ((acc, v, flags), f) = cs_start(&reals);
+    assert_eq!((v, flags), (0.0, [false; 3]));
+    assert!(acc > 0.0);
+    assert_eq!(f.step(0.0, 1e-9), OK);
+    assert_eq!(mode_outputs(&f).2, flags);
+    let (dx, _, acc_me) = me_start(&reals);
+    assert_eq!(dx[VELOCITY].to_bits(), acc.to_bits());
+    assert_eq!(acc_me.to_bits(), acc.to_bits());
 }

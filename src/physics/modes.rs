@@ -103,8 +103,8 @@ impl Arrest {
         Ok(())
     }
 
-    /// Apply mode switches until every event function of the current mode is >= 0 and a car
-    /// at rest is in the mode its forces give it.
+    /// Apply mode switches until every event function of the current mode is >= 0, a car at
+    /// rest is in the mode its forces give it and a straight rope in the regime it moves into.
     pub(super) fn settle(
         &mut self,
         t: f64,
@@ -123,6 +123,10 @@ impl Arrest {
                 None if self.misclassified_at_rest(t, y) => {
                     self.count_event(t)?;
                     self.apply(Event::CarStop, t, y, event);
+                }
+                None if self.slack_but_parting(t, y) => {
+                    self.count_event(t)?;
+                    self.apply(Event::RopeTaut, t, y, event);
                 }
                 None => return Ok(()),
             }
@@ -171,7 +175,7 @@ impl Arrest {
                 };
                 self.mode.roller = Roller::Stuck;
                 self.mode.exhausted = p.rope_reserve <= 0.0;
-                self.mode.rope = self.classify_rope(y);
+                self.mode.rope = self.classify_rope(t, y);
                 self.rec.impact_time = t;
                 self.rec.impact_position = y[POSITION];
                 self.rec.impact_velocity = v_before;
@@ -271,7 +275,7 @@ impl Arrest {
             | Event::ClampLowEnter
             | Event::ClampExit => {
                 let old = self.mode.rope;
-                self.mode.rope = self.classify_rope(y);
+                self.mode.rope = self.classify_rope(t, y);
                 if matches!(ev, Event::RopeTaut | Event::RopeSlack) && old != self.mode.rope {
                     log(format_args!(
                         "t = {t:.9} s: rope {:?} -> {:?}",
@@ -283,8 +287,9 @@ impl Arrest {
     }
 
     /// The rope regime that holds at state `y` (ties broken towards the regime the state moves
-    /// into).
-    fn classify_rope(&self, y: &[f64; NS]) -> Rope {
+    /// into: a straight rope is stretched when car and rope end part, or, with equal speeds,
+    /// when their accelerations will part them, as for a car at rest at the door at t = 0).
+    fn classify_rope(&self, t: f64, y: &[f64; NS]) -> Rope {
         if self.mode.rope == Rope::Broken {
             return Rope::Broken;
         }
@@ -294,7 +299,11 @@ impl Arrest {
                 ..self.mode
             })
             .rope(y);
-        if r.stretch > 0.0 || (r.stretch == 0.0 && y[VELOCITY] - y[PAYOUT_SPEED] > 0.0) {
+        let parting = || {
+            let relative = y[VELOCITY] - y[PAYOUT_SPEED];
+            relative > 0.0 || (relative == 0.0 && self.parting_at_equal_speeds(t, y))
+        };
+        if r.stretch > 0.0 || (r.stretch == 0.0 && parting()) {
             if r.relative >= r.elastic {
                 Rope::ClampHigh
             } else if r.relative <= -r.elastic {
@@ -305,5 +314,28 @@ impl Arrest {
         } else {
             Rope::Slack
         }
+    }
+
+    /// Whether car and rope end, at equal speeds on a straight rope, accelerate apart (the
+    /// accelerations of the slack rope: its tension is 0 in every regime here).
+    fn parting_at_equal_speeds(&self, t: f64, y: &[f64; NS]) -> bool {
+        let slack = self.frozen_with(Mode {
+            rope: Rope::Slack,
+            ..self.mode
+        });
+        let (car, roller) = slack.accelerations(t, y);
+        car - roller > 0.0
+    }
+
+    /// Whether the rope is slack where [`Arrest::classify_rope`] finds it stretched: straight
+    /// (stretch exactly 0) with car and rope end parting. Its event function (minus the
+    /// stretch) is 0 there, not negative; as for [`Arrest::misclassified_at_rest`], only a
+    /// start (a car released at the door at t = 0 on a rope without pretension) or a change of
+    /// the forces at that instant makes it.
+    fn slack_but_parting(&self, t: f64, y: &[f64; NS]) -> bool {
+        self.mode.phase == Phase::Braking
+            && self.mode.rope == Rope::Slack
+            && y[STRETCH] == 0.0
+            && self.classify_rope(t, y) != Rope::Slack
     }
 }

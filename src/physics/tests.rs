@@ -797,8 +797,24 @@ fn a_car_released_by_the_force_set_at_the_start_accelerates_from_t0() {
 
 #[test]
 fn a_car_at_the_door_at_t0_is_braked_from_t0() {
-    for force in [0.0, -3000.0, 3000.0] {
-        let p = Params::default();
+    // without pretension the rope is straight at t = 0: stretched at once by a moving car, and
+    // by a car at rest that gravity (or the force) releases
+    let straight = Params {
+        rope_preload: 0.0,
+        ..Params::default()
+    };
+    let at_rest = Params {
+        initial_velocity: 0.0,
+        ..straight
+    };
+    for (p, force) in [
+        (Params::default(), 0.0),
+        (Params::default(), -3000.0),
+        (Params::default(), 3000.0),
+        (straight, 0.0),
+        (at_rest, 0.0),
+        (at_rest, -9000.0),
+    ] {
         let a = started(p, force);
         assert_eq!(a.mode().phase, Phase::Braking);
         assert_eq!(a.impact_time(), 0.0);
@@ -809,9 +825,12 @@ fn a_car_at_the_door_at_t0_is_braked_from_t0() {
         // extrapolated linearly from two instants after)
         let mut b = a.clone();
         let h = 1e-9;
-        b.advance_to(h, &mut |_| {}).unwrap();
+        let mut events = vec![];
+        b.advance_to(h, &mut |m| events.push(m.to_string()))
+            .unwrap();
         let o1 = b.outputs();
-        assert_eq!(b.mode(), a.mode(), "{force}");
+        assert_eq!(b.mode(), a.mode(), "{p:?} {force}");
+        assert!(events.is_empty(), "{p:?} {force}: {events:?}");
         assert_eq!(
             (o0.slipping, o0.slack, o0.arrested),
             (o1.slipping, o1.slack, o1.arrested)
