@@ -241,7 +241,9 @@ impl Arrest {
             },
         };
         let mut y = run.integ.y;
-        // Initial classification: stiction of a car at rest, impact at t = 0 at the door.
+        // Initial classification: stiction of a car at rest, impact at t = 0 at the door. It
+        // is made without the external force; `set_input` (the model sets the force next)
+        // settles again, and `settle` re-decides a car at rest in a moving mode.
         if params.start_position >= 0.0 {
             run.apply(Event::Impact, 0.0, &mut y, &mut |_| {});
         } else if y[VELOCITY] == 0.0 {

@@ -327,9 +327,9 @@ impl Arrest {
         car - roller > 0.0
     }
 
-    /// Whether the rope is slack where [`Arrest::classify_rope`] finds it stretched: straight
+    /// Whether the rope is slack where `classify_rope` finds it stretched: straight
     /// (stretch exactly 0) with car and rope end parting. Its event function (minus the
-    /// stretch) is 0 there, not negative; as for [`Arrest::misclassified_at_rest`], only a
+    /// stretch) is 0 there, not negative; as for `misclassified_at_rest`, only a
     /// start (a car released at the door at t = 0 on a rope without pretension) or a change of
     /// the forces at that instant makes it.
     fn slack_but_parting(&self, t: f64, y: &[f64; NS]) -> bool {
