@@ -120,9 +120,9 @@ impl Arrest {
                     self.count_event(t)?;
                     self.apply(kinds[i], t, y, event);
                 }
-                None if self.misclassified_at_rest(t, y) => {
+                None if self.at_rest_in_another_mode(t, y).is_some() => {
                     self.count_event(t)?;
-                    self.apply(Event::CarStop, t, y, event);
+                    self.reclassify_at_rest(t, y, event);
                 }
                 None if self.slack_but_parting(t, y) => {
                     self.count_event(t)?;
@@ -134,20 +134,47 @@ impl Arrest {
         Err(SimError::EventLoop { t, events: 64 })
     }
 
-    /// Whether the car is at rest (v = 0) in a moving mode other than the one its forces give
-    /// it: held by stiction, or moving the other way. The event function of the car stop is
-    /// 0 there, not negative, so without this the first step would make the stop, after the
-    /// outputs at the current time were reported in the wrong mode. It happens when the
-    /// forces change on a car at rest: the external force set at the start (the run is
-    /// classified without it) or at the instant of a stop. The decision is the car stop's
-    /// own, so a car it has just released is never re-examined into a loop.
-    fn misclassified_at_rest(&self, t: f64, y: &[f64; NS]) -> bool {
+    /// The mode of a car at rest (v = 0) in a moving mode, when its forces give it another:
+    /// held by stiction, or moving the other way (the decision of a car stop). The event
+    /// function of the car stop is 0 there, not negative, so without this the first step would
+    /// make the switch, after the outputs at the current time were reported in the wrong mode.
+    /// It happens when the forces change on a car at rest: the external force set at the start
+    /// (the run is classified without it) or at the instant of a stop. A car just released or
+    /// reversed already has the mode this gives, so it is never re-examined into a loop.
+    fn at_rest_in_another_mode(&self, t: f64, y: &[f64; NS]) -> Option<Car> {
         match self.mode.car {
             Car::Moving(dir) if y[VELOCITY] == 0.0 => {
                 let (force, limit) = self.frozen().car_holding(t, y);
-                force.abs() <= limit || Dir::of(force) != dir
+                let car = if force.abs() > limit {
+                    Car::Moving(Dir::of(force))
+                } else {
+                    Car::Stuck
+                };
+                (car != Car::Moving(dir)).then_some(car)
             }
-            _ => false,
+            _ => None,
+        }
+    }
+
+    /// Put a car at rest into the mode its forces give it (see `at_rest_in_another_mode`). No
+    /// state jumps, and it is no stop of a moving car: `arrestTime` is not set.
+    fn reclassify_at_rest(
+        &mut self,
+        t: f64,
+        y: &[f64; NS],
+        log: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) {
+        if let Some(car) = self.at_rest_in_another_mode(t, y) {
+            self.mode.car = car;
+            log(format_args!(
+                "t = {t:.9} s: car at rest at x = {:.6} m {}",
+                y[POSITION],
+                match car {
+                    Car::Stuck => "is held by track stiction",
+                    Car::Moving(Dir::Downhill) => "moves off downhill",
+                    Car::Moving(Dir::Uphill) => "moves off uphill",
+                }
+            ));
         }
     }
 
@@ -329,7 +356,7 @@ impl Arrest {
 
     /// Whether the rope is slack where `classify_rope` finds it stretched: straight
     /// (stretch exactly 0) with car and rope end parting. Its event function (minus the
-    /// stretch) is 0 there, not negative; as for `misclassified_at_rest`, only a
+    /// stretch) is 0 there, not negative; as for `at_rest_in_another_mode`, only a
     /// start (a car released at the door at t = 0 on a rope without pretension) or a change of
     /// the forces at that instant makes it.
     fn slack_but_parting(&self, t: f64, y: &[f64; NS]) -> bool {

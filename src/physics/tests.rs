@@ -759,6 +759,18 @@ fn a_car_held_at_rest_by_the_force_set_at_the_start_does_not_accelerate_at_t0() 
         );
     }
     assert!(events.is_empty(), "{events:?}");
+    // at rest at the door, gravity alone (less the pretension) would release it, 8.5 kN
+    // uphill hold it: held from t = 0 on, and no stop of a moving car (arrestTime stays 0)
+    let door = Params {
+        initial_velocity: 0.0,
+        ..Params::default()
+    };
+    let mut a = started(door, -8500.0);
+    assert_eq!(a.mode().car, Car::Stuck);
+    assert_eq!(a.outputs().acceleration, 0.0);
+    a.advance_to(1.0, &mut |_| {}).unwrap();
+    let o = a.outputs();
+    assert_eq!((o.position, o.acceleration, o.arrest_time), (0.0, 0.0, 0.0));
 }
 
 #[test]
