@@ -103,7 +103,8 @@ impl Arrest {
         Ok(())
     }
 
-    /// Apply mode switches until every event function of the current mode is >= 0.
+    /// Apply mode switches until every event function of the current mode is >= 0, a car at
+    /// rest is in the mode its forces give it and a straight rope in the regime it moves into.
     pub(super) fn settle(
         &mut self,
         t: f64,
@@ -115,14 +116,66 @@ impl Arrest {
             let mut g = [0.0; MAX_EVENTS];
             self.frozen().events(t, y, &mut g);
             match (0..n).find(|&i| g[i] < 0.0) {
-                None => return Ok(()),
                 Some(i) => {
                     self.count_event(t)?;
                     self.apply(kinds[i], t, y, event);
                 }
+                None if self.at_rest_in_another_mode(t, y).is_some() => {
+                    self.count_event(t)?;
+                    self.reclassify_at_rest(t, y, event);
+                }
+                None if self.slack_but_parting(t, y) => {
+                    self.count_event(t)?;
+                    self.apply(Event::RopeTaut, t, y, event);
+                }
+                None => return Ok(()),
             }
         }
         Err(SimError::EventLoop { t, events: 64 })
+    }
+
+    /// The mode of a car at rest (v = 0) in a moving mode, when its forces give it another:
+    /// held by stiction, or moving the other way (the decision of a car stop). The event
+    /// function of the car stop is 0 there, not negative, so without this the first step would
+    /// make the switch, after the outputs at the current time were reported in the wrong mode.
+    /// It happens when the forces change on a car at rest: the external force set at the start
+    /// (the run is classified without it) or at the instant of a stop. A car just released or
+    /// reversed already has the mode this gives, so it is never re-examined into a loop.
+    fn at_rest_in_another_mode(&self, t: f64, y: &[f64; NS]) -> Option<Car> {
+        match self.mode.car {
+            Car::Moving(dir) if y[VELOCITY] == 0.0 => {
+                let (force, limit) = self.frozen().car_holding(t, y);
+                let car = if force.abs() > limit {
+                    Car::Moving(Dir::of(force))
+                } else {
+                    Car::Stuck
+                };
+                (car != Car::Moving(dir)).then_some(car)
+            }
+            _ => None,
+        }
+    }
+
+    /// Put a car at rest into the mode its forces give it (see `at_rest_in_another_mode`). No
+    /// state jumps, and it is no stop of a moving car: `arrestTime` is not set.
+    fn reclassify_at_rest(
+        &mut self,
+        t: f64,
+        y: &[f64; NS],
+        log: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) {
+        if let Some(car) = self.at_rest_in_another_mode(t, y) {
+            self.mode.car = car;
+            log(format_args!(
+                "t = {t:.9} s: car at rest at x = {:.6} m {}",
+                y[POSITION],
+                match car {
+                    Car::Stuck => "is held by track stiction",
+                    Car::Moving(Dir::Downhill) => "moves off downhill",
+                    Car::Moving(Dir::Uphill) => "moves off uphill",
+                }
+            ));
+        }
     }
 
     /// Apply one mode switch at time `t` to the state `y` (in place).
@@ -149,7 +202,7 @@ impl Arrest {
                 };
                 self.mode.roller = Roller::Stuck;
                 self.mode.exhausted = p.rope_reserve <= 0.0;
-                self.mode.rope = self.classify_rope(y);
+                self.mode.rope = self.classify_rope(t, y);
                 self.rec.impact_time = t;
                 self.rec.impact_position = y[POSITION];
                 self.rec.impact_velocity = v_before;
@@ -249,7 +302,7 @@ impl Arrest {
             | Event::ClampLowEnter
             | Event::ClampExit => {
                 let old = self.mode.rope;
-                self.mode.rope = self.classify_rope(y);
+                self.mode.rope = self.classify_rope(t, y);
                 if matches!(ev, Event::RopeTaut | Event::RopeSlack) && old != self.mode.rope {
                     log(format_args!(
                         "t = {t:.9} s: rope {:?} -> {:?}",
@@ -261,8 +314,9 @@ impl Arrest {
     }
 
     /// The rope regime that holds at state `y` (ties broken towards the regime the state moves
-    /// into).
-    fn classify_rope(&self, y: &[f64; NS]) -> Rope {
+    /// into: a straight rope is stretched when car and rope end part, or, with equal speeds,
+    /// when their accelerations will part them, as for a car at rest at the door at t = 0).
+    fn classify_rope(&self, t: f64, y: &[f64; NS]) -> Rope {
         if self.mode.rope == Rope::Broken {
             return Rope::Broken;
         }
@@ -272,7 +326,11 @@ impl Arrest {
                 ..self.mode
             })
             .rope(y);
-        if r.stretch > 0.0 || (r.stretch == 0.0 && y[VELOCITY] - y[PAYOUT_SPEED] > 0.0) {
+        let parting = || {
+            let relative = y[VELOCITY] - y[PAYOUT_SPEED];
+            relative > 0.0 || (relative == 0.0 && self.parting_at_equal_speeds(t, y))
+        };
+        if r.stretch > 0.0 || (r.stretch == 0.0 && parting()) {
             if r.relative >= r.elastic {
                 Rope::ClampHigh
             } else if r.relative <= -r.elastic {
@@ -283,5 +341,28 @@ impl Arrest {
         } else {
             Rope::Slack
         }
+    }
+
+    /// Whether car and rope end, at equal speeds on a straight rope, accelerate apart (the
+    /// accelerations of the slack rope: its tension is 0 in every regime here).
+    fn parting_at_equal_speeds(&self, t: f64, y: &[f64; NS]) -> bool {
+        let slack = self.frozen_with(Mode {
+            rope: Rope::Slack,
+            ..self.mode
+        });
+        let (car, roller) = slack.accelerations(t, y);
+        car - roller > 0.0
+    }
+
+    /// Whether the rope is slack where `classify_rope` finds it stretched: straight
+    /// (stretch exactly 0) with car and rope end parting. Its event function (minus the
+    /// stretch) is 0 there, not negative; as for `at_rest_in_another_mode`, only a
+    /// start (a car released at the door at t = 0 on a rope without pretension) or a change of
+    /// the forces at that instant makes it.
+    fn slack_but_parting(&self, t: f64, y: &[f64; NS]) -> bool {
+        self.mode.phase == Phase::Braking
+            && self.mode.rope == Rope::Slack
+            && y[STRETCH] == 0.0
+            && self.classify_rope(t, y) != Rope::Slack
     }
 }
