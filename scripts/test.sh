@@ -6,6 +6,8 @@
 # Creates (or updates) the Python environment .venv with the pinned versions of
 # tests/python/requirements.txt (and study/requirements.txt), then runs, stopping at the first
 # failure:
+#   actionlint .github/workflows/*.yml   (the native Windows/macOS workflow; actionlint from
+#                    the PyPI wheel pinned in tests/python/requirements.txt)
 #   cargo fmt --all -- --check
 #   cargo clippy --workspace --all-targets -- -D warnings
 #   cargo test --workspace
@@ -15,8 +17,13 @@
 #                     is not the generated one: refresh it with `-- --no-run --readme`)
 #   valgrind --leak-check=full --error-exitcode=1 over tests/valgrind/driver.c, a C master that
 #                    drives 100 instances of the FMU's binary (needs cc and valgrind)
-#   pytest tests/python -q
-# Exits non-zero on any failure.
+#   platforms: scripts/platforms-setup.sh --no-install (what .ci/run, as root, installed), then
+#                    the packagers again with `--platforms linux64,win64,darwin64` (those set
+#                    up): TramcarBrake.fmu and HoistWinch.fmu with every binary; and the C-ABI
+#                    tests built for aarch64-unknown-linux-gnu, run under qemu-aarch64
+#   pytest tests/python -q -rs   (test_platforms.py: exports, imports, wine runs of each binary)
+#   a summary of the platforms: passed, or SKIPPED with the reason
+# Exits non-zero on any failure; a platform whose tools are missing is SKIPPED, not failed.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -45,6 +52,10 @@ if [[ ! -f "$stamp" || "$(cat "$stamp")" != "$want" ]]; then
     "$VENV/bin/python" -m pip check
     echo "$want" >"$stamp"
 fi
+
+# ---- the workflow of the native Windows and macOS runners (it cannot run here: linted only)
+step "actionlint .github/workflows/*.yml"
+"$VENV/bin/actionlint" .github/workflows/*.yml
 
 # ---- Rust
 step "cargo fmt --all -- --check"
@@ -79,12 +90,69 @@ if ! valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect,possib
 fi
 grep -E 'driver:|definitely lost|indirectly lost|possibly lost|ERROR SUMMARY' "$work/valgrind.log"
 
+# ---- other platforms: win64 and darwin64 binaries in the FMUs, aarch64 C-ABI tests under qemu
+step "platforms: scripts/platforms-setup.sh --no-install"
+bash scripts/platforms-setup.sh --no-install
+status_file="${CARGO_TARGET_DIR:-target}/platforms/status"
+part() { grep -E "^$1 " "$status_file" | head -n 1 | cut -d' ' -f2-; }
+platforms=linux64
+for p in win64 darwin64; do
+    if [[ "$(part "$p")" == ok ]]; then platforms+=",$p"; fi
+done
+if [[ "$platforms" != linux64 ]]; then
+    t0=$SECONDS
+    step "cargo run --release -p fmu -- --no-run --platforms $platforms"
+    cargo run --release -p fmu -- --no-run --platforms "$platforms"
+    step "cargo run --release -p hoist --bin package-ssp -- --platforms $platforms"
+    cargo run --release -p hoist --bin package-ssp -- --platforms "$platforms"
+    echo "platforms: the FMUs with $platforms built in $((SECONDS - t0)) s"
+fi
+qemu_result=""
+if [[ "$(part aarch64-linux)" == ok ]]; then
+    t0=$SECONDS
+    step "aarch64: the C-ABI tests built for aarch64-unknown-linux-gnu, run under qemu-aarch64"
+    export CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc
+    export CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER="qemu-aarch64 -L /usr/aarch64-linux-gnu"
+    cargo test --target aarch64-unknown-linux-gnu -p tramcar_brake -p hoist \
+        --test c_abi --test c_abi_derivatives --test c_abi_model_exchange \
+        --test c_abi_state_table --test c_abi_random 2>&1 | tee "$work/qemu.log"
+    passed=$(grep -Eo 'test result: ok\. [0-9]+ passed' "$work/qemu.log" | awk '{s += $4} END {print s + 0}')
+    qemu_result="passed: $passed C-ABI tests under qemu-aarch64 in $((SECONDS - t0)) s"
+    unset CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER
+fi
+
+summary() {
+    step "platforms"
+    echo "  linux64        passed (every test above)"
+    for p in win64 win64-wine darwin64; do
+        local s
+        s=$(part "$p")
+        if [[ "$s" != ok ]]; then
+            printf '  %-14s %s\n' "$p" "${s:-SKIPPED not looked at}"
+        elif [[ $status -ne 0 ]]; then
+            printf '  %-14s %s\n' "$p" "built; see the pytest result above (test_platforms.py)"
+        else
+            case "$p" in
+            win64) printf '  %-14s %s\n' "$p" "passed: built, exports and imports checked (test_platforms.py)" ;;
+            win64-wine) printf '  %-14s %s\n' "$p" "passed: C master and DefaultExperiment under wine bit-identical to linux64" ;;
+            darwin64) printf '  %-14s %s\n' "$p" "passed: built and checked (universal, exports, libSystem only, macOS 10.12 / 11.0), not run: nothing here runs Mach-O" ;;
+            esac
+        fi
+    done
+    if [[ -n "$qemu_result" ]]; then
+        printf '  %-14s %s\n' aarch64-linux "$qemu_result"
+    else
+        printf '  %-14s %s\n' aarch64-linux "$(part aarch64-linux)"
+    fi
+}
+
 # ---- pytest over the built FMU
-step "pytest tests/python -q"
+step "pytest tests/python -q -rs"
 status=0
-"$VENV/bin/python" -m pytest tests/python -q || status=$?
+"$VENV/bin/python" -m pytest tests/python -q -rs || status=$?
 if [[ $status -eq 5 ]]; then
     echo "pytest collected no tests from tests/python: that is a failure of the suite" >&2
     exit 1
 fi
+summary
 exit "$status"

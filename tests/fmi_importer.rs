@@ -26,7 +26,14 @@ fn assembled_fmu() -> Vec<u8> {
             "modelDescription.xml".to_string(),
             generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
         ),
-        (format!("binaries/linux64/{id}.so"), so),
+        (
+            format!(
+                "binaries/{}/{id}.{}",
+                common::fmi2_platform().expect("an FMI 2.0 platform"),
+                std::env::consts::DLL_EXTENSION
+            ),
+            so,
+        ),
         (
             "documentation/index.html".to_string(),
             generated::DOCUMENTATION_HTML.as_bytes().to_vec(),

@@ -8,6 +8,11 @@
 //! the cross-check files beside it, unpacks the FMU again and runs the default scenario through
 //! its binary with the FMI 2.0 C functions, printing the figures an engineer looks at.
 //!
+//! With `--platforms all` (or a list such as `win64,darwin64`) the FMU also carries
+//! `binaries/win64/TramcarBrake.dll` and `binaries/darwin64/TramcarBrake.dylib` (universal
+//! x86_64 + arm64), cross-built as `fmu_platforms` describes, after
+//! `scripts/platforms-setup.sh` has installed what they need.
+//!
 //! The XML, the GUID and the documentation come from `tramcar_brake::generated`, the same
 //! constants the library was compiled with, so the packager and the binary cannot disagree;
 //! the packager also checks that the shared library it packs carries this GUID.
@@ -18,7 +23,9 @@ mod readme;
 mod scenario;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
+
+use fmu_platforms::Platform;
 
 use tramcar_brake::generated;
 use tramcar_brake::variables::MODEL_INFO;
@@ -37,25 +44,50 @@ options:
                   <!-- variables:begin --> and <!-- variables:end -->)
   --check-readme  fail if README.md's variable table is not the generated one
   --log           run the scenario with the FMU's debug logging on (all categories)
+  --platforms LIST  also pack the binaries of LIST: `all` or a comma-separated
+                  list of win64, darwin64 (linux64, the host, is always packed);
+                  runs scripts/platforms-setup.sh first (as root it installs
+                  the cross tools), then the release cross builds of the cdylib
   -h, --help      this text";
 
 /// Command-line options.
-#[derive(Debug, Default, PartialEq)]
+#[derive(Debug, PartialEq)]
 struct Options {
     no_run: bool,
     readme: bool,
     check_readme: bool,
     log: bool,
+    /// The platforms to pack (linux64 first, always).
+    platforms: Vec<Platform>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            no_run: false,
+            readme: false,
+            check_readme: false,
+            log: false,
+            platforms: vec![Platform::Linux64],
+        }
+    }
 }
 
 fn parse_args(args: impl Iterator<Item = String>) -> Result<Option<Options>, String> {
     let mut o = Options::default();
-    for a in args {
+    let mut args = args.peekable();
+    while let Some(a) = args.next() {
         match a.as_str() {
             "--no-run" => o.no_run = true,
             "--readme" => o.readme = true,
             "--check-readme" => o.check_readme = true,
             "--log" => o.log = true,
+            "--platforms" => {
+                let list = args
+                    .next()
+                    .ok_or_else(|| format!("--platforms needs a list\n\n{USAGE}"))?;
+                o.platforms = fmu_platforms::parse(&list)?;
+            }
             "-h" | "--help" => return Ok(None),
             other => return Err(format!("unknown option `{other}`\n\n{USAGE}")),
         }
@@ -69,30 +101,6 @@ fn workspace_root() -> PathBuf {
         .parent()
         .expect("fmu/ lives inside the workspace")
         .to_path_buf()
-}
-
-/// Cargo's target directory: `CARGO_TARGET_DIR` when set, else `<root>/target`.
-fn target_dir(root: &Path) -> PathBuf {
-    match std::env::var_os("CARGO_TARGET_DIR") {
-        Some(d) => root.join(d),
-        None => root.join("target"),
-    }
-}
-
-/// `cargo build --release --lib -p tramcar_brake`, with the cargo that runs us.
-fn build_library(root: &Path) -> Result<(), String> {
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    eprintln!("fmu: cargo build --release --lib -p tramcar_brake");
-    let status = Command::new(&cargo)
-        .args(["build", "--release", "--lib", "-p", "tramcar_brake"])
-        .current_dir(root)
-        .status()
-        .map_err(|e| format!("cannot run {}: {e}", Path::new(&cargo).display()))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("cargo build of the FMU library failed ({status})"))
-    }
 }
 
 fn run(o: &Options) -> Result<(), String> {
@@ -116,20 +124,32 @@ fn run(o: &Options) -> Result<(), String> {
         );
     }
 
-    build_library(&root)?;
-    let target = target_dir(&root);
-    let so = target.join("release").join("libtramcar_brake.so");
+    fmu_platforms::setup(&root, &o.platforms)?;
+    let id = MODEL_INFO.model_identifier;
+    let mut binaries = Vec::new();
+    for &p in &o.platforms {
+        let path = fmu_platforms::build(&root, "tramcar_brake", "tramcar_brake", id, p)?;
+        binaries.push((p, path));
+    }
+    let target = fmu_platforms::target_dir(&root);
+    let so = binaries[0].1.clone();
     let out = target.join("fmu");
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     // The cross-check reference: the DefaultExperiment through the library about to be packed.
     let reference = scenario::run_default(&so, &out, false)?;
     let extra = crosscheck::files(&reference.trajectory)?;
     let fmu = out.join(format!("{}.fmu", MODEL_INFO.model_identifier));
-    package::write_fmu(&fmu, &so, &extra)?;
+    package::write_fmu(&fmu, &binaries, &extra)?;
     let xml_path = out.join("modelDescription.xml");
     std::fs::write(&xml_path, generated::MODEL_DESCRIPTION)
         .map_err(|e| format!("cannot write {}: {e}", xml_path.display()))?;
-    println!("wrote {} (GUID {})", fmu.display(), generated::GUID);
+    let folders: Vec<&str> = o.platforms.iter().map(|p| p.folder()).collect();
+    println!(
+        "wrote {} (GUID {}; binaries: {})",
+        fmu.display(),
+        generated::GUID,
+        folders.join(", ")
+    );
     println!("wrote {}", xml_path.display());
     for (name, contents) in &extra {
         let path = out.join(name);
@@ -144,11 +164,8 @@ fn run(o: &Options) -> Result<(), String> {
 
     if !o.no_run {
         let unpacked = out.join(MODEL_INFO.model_identifier);
-        package::unpack_and_check(&fmu, &unpacked, &extra)?;
-        let binary = unpacked
-            .join("binaries")
-            .join(package::PLATFORM)
-            .join(format!("{}.so", MODEL_INFO.model_identifier));
+        package::unpack_and_check(&fmu, &unpacked, &o.platforms, &extra)?;
+        let binary = unpacked.join(Platform::Linux64.entry(id));
         let result = scenario::run_default(&binary, &unpacked, o.log)?;
         if result.trajectory != reference.trajectory {
             return Err(format!(
@@ -198,5 +215,10 @@ mod tests {
         assert!(o.no_run && o.readme && o.log && !o.check_readme);
         assert_eq!(args(&["--help"]).unwrap(), None);
         assert!(args(&["--bogus"]).unwrap_err().contains("--bogus"));
+        let o = args(&["--platforms", "all", "--no-run"]).unwrap().unwrap();
+        assert_eq!(o.platforms, fmu_platforms::ALL);
+        assert!(o.no_run);
+        assert!(args(&["--platforms"]).is_err());
+        assert!(args(&["--platforms", "amiga"]).unwrap_err().contains("amiga"));
     }
 }

@@ -3,34 +3,45 @@
 use std::io::{Read, Write};
 use std::path::{Component, Path, PathBuf};
 
+use fmu_platforms::Platform;
 use tramcar_brake::generated;
 use tramcar_brake::variables::MODEL_INFO;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipArchive, ZipWriter};
 
-/// The FMI 2.0 platform folder of this build.
-pub const PLATFORM: &str = "linux64";
-
 /// The folder of the FMU that holds the cross-check files.
 pub const EXTRA: &str = "extra";
 
-/// The archive's entries: (path in the FMU, contents, unix permissions); `extra` are the
-/// files under `extra/` (name, contents).
-fn entries(library: Vec<u8>, extra: &[(String, String)]) -> Vec<(String, Vec<u8>, u32)> {
+/// The documentation page of an FMU with the binaries of `platforms`.
+fn documentation(platforms: &[Platform]) -> Result<String, String> {
+    fmu_platforms::documentation(
+        generated::DOCUMENTATION_HTML,
+        MODEL_INFO.model_identifier,
+        platforms,
+    )
+}
+
+/// The archive's entries: (path in the FMU, contents, unix permissions); `libraries` are the
+/// binaries (platform, contents), `extra` the files under `extra/` (name, contents).
+fn entries(
+    libraries: Vec<(Platform, Vec<u8>)>,
+    extra: &[(String, String)],
+) -> Result<Vec<(String, Vec<u8>, u32)>, String> {
     let id = MODEL_INFO.model_identifier;
-    let mut entries = vec![
-        (
-            "modelDescription.xml".to_string(),
-            generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
-            0o644,
-        ),
-        (format!("binaries/{PLATFORM}/{id}.so"), library, 0o755),
-        (
-            "documentation/index.html".to_string(),
-            generated::DOCUMENTATION_HTML.as_bytes().to_vec(),
-            0o644,
-        ),
-    ];
+    let platforms: Vec<Platform> = libraries.iter().map(|(p, _)| *p).collect();
+    let mut entries = vec![(
+        "modelDescription.xml".to_string(),
+        generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
+        0o644,
+    )];
+    for (p, library) in libraries {
+        entries.push((p.entry(id), library, 0o755));
+    }
+    entries.push((
+        "documentation/index.html".to_string(),
+        documentation(&platforms)?.into_bytes(),
+        0o644,
+    ));
     for (name, contents) in extra {
         entries.push((
             format!("{EXTRA}/{name}"),
@@ -38,7 +49,7 @@ fn entries(library: Vec<u8>, extra: &[(String, String)]) -> Vec<(String, Vec<u8>
             0o644,
         ));
     }
-    entries
+    Ok(entries)
 }
 
 /// Whether `haystack` contains `needle`.
@@ -46,21 +57,30 @@ fn contains(haystack: &[u8], needle: &[u8]) -> bool {
     !needle.is_empty() && haystack.windows(needle.len()).any(|w| w == needle)
 }
 
-/// Writes the FMU at `fmu` with the shared library at `library` and the files `extra`
-/// (name, contents) under `extra/`.
-pub fn write_fmu(fmu: &Path, library: &Path, extra: &[(String, String)]) -> Result<(), String> {
-    let lib =
-        std::fs::read(library).map_err(|e| format!("cannot read {}: {e}", library.display()))?;
-    // The library checks the GUID at fmi2Instantiate, so it holds the GUID string; if it is
-    // not there, the library was built from another variable table than this packager.
-    if !contains(&lib, generated::GUID.as_bytes()) {
-        return Err(format!(
-            "{} does not carry the GUID {} of this packager's modelDescription.xml: it was \
-             built from a different src/variables.rs; run the packager again",
-            library.display(),
-            generated::GUID
-        ));
+/// Writes the FMU at `fmu` with the shared libraries `libraries` (platform, path) and the
+/// files `extra` (name, contents) under `extra/`.
+pub fn write_fmu(
+    fmu: &Path,
+    libraries: &[(Platform, PathBuf)],
+    extra: &[(String, String)],
+) -> Result<(), String> {
+    let mut binaries = Vec::new();
+    for (platform, library) in libraries {
+        let lib = std::fs::read(library)
+            .map_err(|e| format!("cannot read {}: {e}", library.display()))?;
+        // The library checks the GUID at fmi2Instantiate, so it holds the GUID string; if it
+        // is not there, the library was built from another variable table than this packager.
+        if !contains(&lib, generated::GUID.as_bytes()) {
+            return Err(format!(
+                "{} does not carry the GUID {} of this packager's modelDescription.xml: it was \
+                 built from a different src/variables.rs; run the packager again",
+                library.display(),
+                generated::GUID
+            ));
+        }
+        binaries.push((*platform, lib));
     }
+    let entries = entries(binaries, extra)?;
     if let Some(dir) = fmu.parent() {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
@@ -71,7 +91,7 @@ pub fn write_fmu(fmu: &Path, library: &Path, extra: &[(String, String)]) -> Resu
     let partial = fmu.with_extension("fmu.partial");
     let file = std::fs::File::create(&partial).map_err(io)?;
     let mut zip = ZipWriter::new(file);
-    for (name, data, mode) in entries(lib, extra) {
+    for (name, data, mode) in entries {
         // No timestamp option: the zip crate writes its fixed default date, so the archive
         // is the same bytes for the same inputs.
         let options = SimpleFileOptions::default()
@@ -95,8 +115,14 @@ fn safe_relative(name: &str) -> Option<PathBuf> {
 }
 
 /// Unpacks the FMU into `dir` (emptied first) and checks that its entries are exactly what
-/// this packager writes, byte for byte (`extra` as given to [`write_fmu`]).
-pub fn unpack_and_check(fmu: &Path, dir: &Path, extra: &[(String, String)]) -> Result<(), String> {
+/// this packager writes, byte for byte (the binaries of `platforms`, `extra` as given to
+/// [`write_fmu`]).
+pub fn unpack_and_check(
+    fmu: &Path,
+    dir: &Path,
+    platforms: &[Platform],
+    extra: &[(String, String)],
+) -> Result<(), String> {
     let zerr = |e: zip::result::ZipError| format!("cannot read {}: {e}", fmu.display());
     let file =
         std::fs::File::open(fmu).map_err(|e| format!("cannot open {}: {e}", fmu.display()))?;
@@ -124,17 +150,15 @@ pub fn unpack_and_check(fmu: &Path, dir: &Path, extra: &[(String, String)]) -> R
         names.push((name, data));
     }
     let id = MODEL_INFO.model_identifier;
-    let mut expected = vec![
-        (
-            "modelDescription.xml".to_string(),
-            Some(generated::MODEL_DESCRIPTION.as_bytes()),
-        ),
-        (format!("binaries/{PLATFORM}/{id}.so"), None),
-        (
-            "documentation/index.html".to_string(),
-            Some(generated::DOCUMENTATION_HTML.as_bytes()),
-        ),
-    ];
+    let html = documentation(platforms)?;
+    let mut expected = vec![(
+        "modelDescription.xml".to_string(),
+        Some(generated::MODEL_DESCRIPTION.as_bytes()),
+    )];
+    for p in platforms {
+        expected.push((p.entry(id), None));
+    }
+    expected.push(("documentation/index.html".to_string(), Some(html.as_bytes())));
     for (name, contents) in extra {
         expected.push((format!("{EXTRA}/{name}"), Some(contents.as_bytes())));
     }
@@ -183,29 +207,43 @@ mod tests {
 
         std::fs::write(&lib, b"not a library of ours").unwrap();
         let extra = vec![("T_ref.csv".to_string(), "\"time\"\n0.0\n".to_string())];
-        let e = write_fmu(&fmu, &lib, &extra).unwrap_err();
+        let linux = [(Platform::Linux64, lib.clone())];
+        let e = write_fmu(&fmu, &linux, &extra).unwrap_err();
         assert!(e.contains("different src/variables.rs"), "{e}");
         assert!(!fmu.exists());
 
         let body = [b"\x7fELF..." as &[u8], generated::GUID.as_bytes(), b"..."].concat();
         std::fs::write(&lib, &body).unwrap();
-        write_fmu(&fmu, &lib, &extra).unwrap();
+        write_fmu(&fmu, &linux, &extra).unwrap();
         let out = dir.join("unpacked");
-        unpack_and_check(&fmu, &out, &extra).unwrap();
+        unpack_and_check(&fmu, &out, &[Platform::Linux64], &extra).unwrap();
         assert_eq!(
             std::fs::read_to_string(out.join("extra/T_ref.csv")).unwrap(),
             extra[0].1
         );
         // other extra files than written: refused
         let other = vec![("T_ref.csv".to_string(), "\"time\"\n1.0\n".to_string())];
-        let e = unpack_and_check(&fmu, &out, &other).unwrap_err();
+        let e = unpack_and_check(&fmu, &out, &[Platform::Linux64], &other).unwrap_err();
         assert!(e.contains("extra/T_ref.csv"), "{e}");
-        assert!(unpack_and_check(&fmu, &out, &[]).is_err());
-        let so = out
-            .join("binaries")
-            .join(PLATFORM)
-            .join(format!("{}.so", MODEL_INFO.model_identifier));
+        assert!(unpack_and_check(&fmu, &out, &[Platform::Linux64], &[]).is_err());
+        let so = out.join(Platform::Linux64.entry(MODEL_INFO.model_identifier));
         assert_eq!(std::fs::read(so).unwrap(), body);
+        assert_eq!(
+            std::fs::read_to_string(out.join("documentation/index.html")).unwrap(),
+            generated::DOCUMENTATION_HTML
+        );
+
+        // three platforms: three binaries, and the documentation lists them
+        let all: Vec<(Platform, PathBuf)> =
+            fmu_platforms::ALL.iter().map(|p| (*p, lib.clone())).collect();
+        write_fmu(&fmu, &all, &extra).unwrap();
+        assert!(unpack_and_check(&fmu, &out, &[Platform::Linux64], &extra).is_err());
+        unpack_and_check(&fmu, &out, &fmu_platforms::ALL, &extra).unwrap();
+        let id = MODEL_INFO.model_identifier;
+        assert!(out.join(format!("binaries/win64/{id}.dll")).is_file());
+        assert!(out.join(format!("binaries/darwin64/{id}.dylib")).is_file());
+        let html = std::fs::read_to_string(out.join("documentation/index.html")).unwrap();
+        assert!(html.contains("<th>Platforms</th>") && html.contains("Windows 10"));
         assert_eq!(
             std::fs::read_to_string(out.join("modelDescription.xml")).unwrap(),
             generated::MODEL_DESCRIPTION

@@ -14,27 +14,28 @@ use sys::{fmi2Component, fmi2FMUstate, Fmi2Binding};
 const OK: u32 = sys::fmi2Status_fmi2OK;
 const ERROR: u32 = sys::fmi2Status_fmi2Error;
 
-/// The cdylib of this test run (cargo writes it next to the test executable's deps).
+/// The cdylib of this test run (cargo writes it next to the test executable's deps), named as
+/// on the platform the test runs on (`libhoist_winch.so` on Linux, also under qemu).
 fn library_path() -> PathBuf {
+    use std::env::consts::{DLL_PREFIX, DLL_SUFFIX};
+    let file = format!("{DLL_PREFIX}hoist_winch{DLL_SUFFIX}");
     let exe = std::env::current_exe().expect("test executable path");
     let deps = exe.parent().expect("target/<profile>/deps").to_path_buf();
     let candidates = [
-        deps.join("libhoist_winch.so"),
-        deps.parent()
-            .map(|p| p.join("libhoist_winch.so"))
-            .unwrap_or_default(),
+        deps.join(&file),
+        deps.parent().map(|p| p.join(&file)).unwrap_or_default(),
     ];
     candidates
         .iter()
         .find(|p| p.exists())
-        .unwrap_or_else(|| panic!("libhoist_winch.so not found in {candidates:?}"))
+        .unwrap_or_else(|| panic!("{file} not found in {candidates:?}"))
         .clone()
 }
 
 fn lib() -> &'static Fmi2Binding {
     static LIB: OnceLock<Fmi2Binding> = OnceLock::new();
     // SAFETY: loading our own cdylib runs no foreign initialisation code.
-    LIB.get_or_init(|| unsafe { Fmi2Binding::new(library_path()) }.expect("load libhoist_winch.so"))
+    LIB.get_or_init(|| unsafe { Fmi2Binding::new(library_path()) }.expect("load the cdylib"))
 }
 
 /// Messages of fmi-sys's C logger, by instance name.

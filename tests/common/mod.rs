@@ -21,22 +21,41 @@ pub const OK: u32 = sys::fmi2Status_fmi2OK;
 pub const DISCARD: u32 = sys::fmi2Status_fmi2Discard;
 pub const ERROR: u32 = sys::fmi2Status_fmi2Error;
 
+/// The file name of the cdylib on the platform the tests run on (`libtramcar_brake.so` on Linux,
+/// also under qemu for aarch64; `tramcar_brake.dll`, `libtramcar_brake.dylib` elsewhere).
+pub fn library_file() -> String {
+    use std::env::consts::{DLL_PREFIX, DLL_SUFFIX};
+    format!("{DLL_PREFIX}tramcar_brake{DLL_SUFFIX}")
+}
+
+/// The FMI 2.0 platform folder of the platform the tests run on (`binaries/<folder>/`); FMI
+/// 2.0 names none for other platforms (Linux aarch64 among them).
+pub fn fmi2_platform() -> Option<&'static str> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Some("linux64"),
+        ("windows", "x86_64") => Some("win64"),
+        ("macos", _) => Some("darwin64"),
+        _ => None,
+    }
+}
+
 /// The cdylib that cargo built for this test run: cargo writes it next to the test executable
 /// (`target/<profile>/deps/`; `cargo test` does not copy it up to `target/<profile>/`).
 pub fn library_path() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
     let deps = exe.parent().expect("target/<profile>/deps").to_path_buf();
+    let file = library_file();
     let candidates = [
-        deps.join("libtramcar_brake.so"),
-        deps.parent()
-            .map(|p| p.join("libtramcar_brake.so"))
-            .unwrap_or_default(),
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/debug/libtramcar_brake.so"),
+        deps.join(&file),
+        deps.parent().map(|p| p.join(&file)).unwrap_or_default(),
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("target/debug")
+            .join(&file),
     ];
     candidates
         .iter()
         .find(|p| p.exists())
-        .unwrap_or_else(|| panic!("libtramcar_brake.so not found in {candidates:?}"))
+        .unwrap_or_else(|| panic!("{file} not found in {candidates:?}"))
         .clone()
 }
 
@@ -45,7 +64,7 @@ pub fn lib() -> &'static Fmi2Binding {
     static LIB: OnceLock<Fmi2Binding> = OnceLock::new();
     LIB.get_or_init(|| {
         // SAFETY: loading our own cdylib runs no foreign initialisation code.
-        unsafe { Fmi2Binding::new(library_path()) }.expect("load libtramcar_brake.so")
+        unsafe { Fmi2Binding::new(library_path()) }.expect("load the cdylib")
     })
 }
 

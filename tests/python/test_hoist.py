@@ -93,11 +93,16 @@ def test_hoist_fmu_layout_and_interface():
     from fmpy import read_model_description
 
     with zipfile.ZipFile(_need(HOIST_FMU)) as z:
-        assert sorted(z.namelist()) == [
-            "binaries/linux64/HoistWinch.so",
-            "documentation/index.html",
-            "modelDescription.xml",
-        ]
+        names = sorted(z.namelist())
+    # linux64, and the other platforms when they were built (`--platforms`, test_platforms.py)
+    binaries = [n for n in names if n.startswith("binaries/")]
+    assert "binaries/linux64/HoistWinch.so" in binaries, names
+    assert set(binaries) <= {
+        "binaries/linux64/HoistWinch.so",
+        "binaries/win64/HoistWinch.dll",
+        "binaries/darwin64/HoistWinch.dylib",
+    }, names
+    assert [n for n in names if n not in binaries] == ["documentation/index.html", "modelDescription.xml"]
     md = read_model_description(str(HOIST_FMU))
     assert md.coSimulation.modelIdentifier == "HoistWinch"
     by_name = {v.name: v for v in md.modelVariables}

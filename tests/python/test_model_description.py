@@ -60,10 +60,15 @@ def xml_root(fmu_path):
 
 
 def test_archive_layout(fmu_path):
+    from fmpy import platform, sharedLibraryExtension
+
     with zipfile.ZipFile(fmu_path) as zf:
         names = set(zf.namelist())
         assert zf.testzip() is None, "corrupt member in the FMU archive"
-    for member in ("modelDescription.xml", "binaries/linux64/TramcarBrake.so", "documentation/index.html"):
+    # the binary of the platform the suite runs on (linux64 here; win64, darwin64 on the native
+    # runners of .github/workflows/platforms.yml)
+    binary = f"binaries/{platform}/TramcarBrake{sharedLibraryExtension}"
+    for member in ("modelDescription.xml", binary, "documentation/index.html"):
         assert member in names, f"{member} missing from the FMU; it has {sorted(names)}"
     assert not [n for n in names if "\\" in n], "backslash in an archive path"
 

@@ -9,11 +9,23 @@
  *   cc -std=c11 -Wall -Wextra -Werror -o driver tests/valgrind/driver.c -ldl
  *   valgrind --leak-check=full --error-exitcode=1 ./driver target/release/libtramcar_brake.so GUID
  *
+ * With a third argument `scenario` it runs the DefaultExperiment instead (tolerance 1e-8,
+ * 0 to 10 s, communication step 0.01 s) and prints every output at every communication point
+ * as the hex bits of the doubles (Booleans as 0 and 1), for comparing binaries bit for bit.
+ * On Windows (built with mingw, `x86_64-w64-mingw32-gcc ... -o driver.exe`) the library is
+ * loaded with LoadLibraryA/GetProcAddress instead of dlopen/dlsym (tests/python/test_platforms.py
+ * runs it under wine over the FMU's win64 DLL).
+ *
  * Exits 0 when every call returned what it must, 1 otherwise (with a message on stderr).
  * The FMI 2.0 C types are declared here (as in fmi2TypesPlatform.h / fmi2FunctionTypes.h).
  */
 #define _POSIX_C_SOURCE 200809L
+#ifdef _WIN32
+#include <windows.h>
+#else
 #include <dlfcn.h>
+#endif
+#include <inttypes.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -116,13 +128,81 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status
         }                                                                                     \
     } while (0)
 
-static void *symbol(void *lib, const char *name) {
-    void *p = dlsym(lib, name);
+#ifdef _WIN32
+typedef HMODULE library;
+static library open_library(const char *path) { return LoadLibraryA(path); }
+static const char *library_error(void) {
+    static char text[64];
+    snprintf(text, sizeof text, "Windows error %lu", (unsigned long)GetLastError());
+    return text;
+}
+static void *library_symbol(library lib, const char *name) {
+    void *p;
+    FARPROC f = GetProcAddress(lib, name);
+    memcpy(&p, &f, sizeof p);
+    return p;
+}
+static void close_library(library lib) { FreeLibrary(lib); }
+#else
+typedef void *library;
+static library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static const char *library_error(void) { return dlerror(); }
+static void *library_symbol(library lib, const char *name) { return dlsym(lib, name); }
+static void close_library(library lib) { dlclose(lib); }
+#endif
+
+static void *symbol(library lib, const char *name) {
+    void *p = library_symbol(lib, name);
     if (!p) {
-        fprintf(stderr, "driver: %s not found: %s\n", name, dlerror());
+        fprintf(stderr, "driver: %s not found: %s\n", name, library_error());
         exit(2);
     }
     return p;
+}
+
+/* The bits of a double, as the hex of a uint64_t. */
+static uint64_t bits(double x) {
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+/* The DefaultExperiment (tolerance 1e-8, 0 to 10 s, step 0.01 s), printing the outputs (Reals
+ * then Booleans, in value-reference order: those of target/fmu/TramcarBrake_ref.csv) at every
+ * communication point t_i = i * 0.01. */
+static int scenario(const char *guid, const fmi2CallbackFunctions *cb) {
+    enum { FIRST_REAL = 31, REALS = 12, FIRST_BOOLEAN = 43, BOOLEANS = 5, STEPS = 1000 };
+    fmi2ValueReference rvr[REALS], bvr[BOOLEANS];
+    for (int i = 0; i < REALS; i++) rvr[i] = FIRST_REAL + i;
+    for (int i = 0; i < BOOLEANS; i++) bvr[i] = FIRST_BOOLEAN + i;
+    fmi2Component c = fmi.instantiate("scenario", fmi2CoSimulation, guid, "", cb, 0, 0);
+    if (!c) {
+        fprintf(stderr, "driver: fmi2Instantiate returned NULL\n");
+        return 1;
+    }
+    EXPECT(fmi.setupExperiment(c, 1, 1e-8, 0.0, 1, 10.0), fmi2OK);
+    EXPECT(fmi.enterInitializationMode(c), fmi2OK);
+    EXPECT(fmi.exitInitializationMode(c), fmi2OK);
+    fmi2Real r[REALS];
+    fmi2Boolean b[BOOLEANS];
+    for (int i = 0; i <= STEPS && failures == 0; i++) {
+        const double t = i * 0.01;
+        if (i > 0) {
+            const double previous = (i - 1) * 0.01;
+            EXPECT(fmi.doStep(c, previous, t - previous, 1), fmi2OK);
+        }
+        EXPECT(fmi.getReal(c, rvr, REALS, r), fmi2OK);
+        EXPECT(fmi.getBoolean(c, bvr, BOOLEANS, b), fmi2OK);
+        printf("%016" PRIx64, bits(t));
+        for (int k = 0; k < REALS; k++) printf(",%016" PRIx64, bits(r[k]));
+        for (int k = 0; k < BOOLEANS; k++) printf(",%d", b[k] != 0);
+        printf("\n");
+    }
+    EXPECT(fmi.terminate(c), fmi2OK);
+    fmi.freeInstance(c);
+    printf("driver: scenario, braking distance %016" PRIx64 " (%.17g m), %d failures\n",
+           bits(r[0]), r[0], failures);
+    return failures == 0 ? 0 : 1;
 }
 
 /* One instance through its life; returns the braking distance at the end. */
@@ -238,13 +318,13 @@ static double one_instance(int k, const char *guid, const fmi2CallbackFunctions 
 }
 
 int main(int argc, char **argv) {
-    if (argc != 3) {
-        fprintf(stderr, "usage: %s path/to/libtramcar_brake.so GUID\n", argv[0]);
+    if (argc != 3 && !(argc == 4 && strcmp(argv[3], "scenario") == 0)) {
+        fprintf(stderr, "usage: %s path/to/libtramcar_brake.so GUID [scenario]\n", argv[0]);
         return 2;
     }
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    library lib = open_library(argv[1]);
     if (!lib) {
-        fprintf(stderr, "driver: %s\n", dlerror());
+        fprintf(stderr, "driver: cannot load %s: %s\n", argv[1], library_error());
         return 2;
     }
 #define LOAD(field, name) *(void **)(&fmi.field) = symbol(lib, name)
@@ -274,6 +354,11 @@ int main(int argc, char **argv) {
     LOAD(getRealStatus, "fmi2GetRealStatus");
 
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+    if (argc == 4) {
+        const int status = scenario(argv[2], &cb);
+        close_library(lib);
+        return status;
+    }
     /* a wrong GUID: NULL, with a message */
     if (fmi.instantiate("wrong", fmi2CoSimulation, "{nope}", "", &cb, 0, 0) != NULL) {
         fprintf(stderr, "driver: a wrong GUID was accepted\n");
@@ -293,8 +378,9 @@ int main(int argc, char **argv) {
     } else {
         failures++;
     }
-    dlclose(lib);
-    printf("driver: 100 instances, %lu messages logged, last braking distance %.6f m, %d failures\n",
-           messages, distance, failures);
+    close_library(lib);
+    printf("driver: 100 instances, %lu messages logged, last braking distance %.6f m (bits %016" PRIx64
+           "), %d failures\n",
+           messages, distance, bits(distance), failures);
     return failures == 0 && messages > 0 && distance > 0.0 ? 0 : 1;
 }

@@ -1,6 +1,8 @@
 //! `cargo run --release -p hoist --bin package-fmu`: builds the HoistWinch library in release
 //! (`cargo build --release --lib -p hoist`) and writes `target/fmu/HoistWinch.fmu`
 //! (modelDescription.xml, binaries/linux64/HoistWinch.so, documentation/index.html).
+//! `-- --platforms all` also packs binaries/win64/HoistWinch.dll and
+//! binaries/darwin64/HoistWinch.dylib (see `fmu_platforms`).
 
 // Shared with the other packager binary; each uses only a part of it.
 #[path = "../packaging/mod.rs"]
@@ -9,16 +11,27 @@ mod packaging;
 
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: cargo run --release -p hoist --bin package-fmu [-- --readme]
+const USAGE: &str = "usage: cargo run --release -p hoist --bin package-fmu [-- OPTIONS]
 
-  --readme   also rewrite the variable table of hoist/README.md (between
-             <!-- variables:begin --> and <!-- variables:end -->)";
+  --readme          also rewrite the variable table of hoist/README.md (between
+                    <!-- variables:begin --> and <!-- variables:end -->)
+  --platforms LIST  also pack the binaries of LIST: `all` or a comma-separated list of
+                    win64, darwin64 (linux64 is always packed); runs
+                    scripts/platforms-setup.sh first";
 
 fn run() -> Result<(), String> {
     let mut readme = false;
-    for a in std::env::args().skip(1) {
+    let mut platforms = vec![fmu_platforms::Platform::Linux64];
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
         match a.as_str() {
             "--readme" => readme = true,
+            "--platforms" => {
+                let list = args
+                    .next()
+                    .ok_or_else(|| format!("--platforms needs a list\n\n{USAGE}"))?;
+                platforms = fmu_platforms::parse(&list)?;
+            }
             "-h" | "--help" => {
                 println!("{USAGE}");
                 return Ok(());
@@ -40,14 +53,16 @@ fn run() -> Result<(), String> {
         );
     }
     let root = packaging::workspace_root();
-    packaging::cargo(&root, &["build", "--release", "--lib", "-p", "hoist"])?;
+    let libraries = packaging::build_libraries(&root, &platforms)?;
     let target = packaging::target_dir(&root);
     let fmu = target.join("fmu").join("HoistWinch.fmu");
-    packaging::fmu::write_fmu(&fmu, &target.join("release").join("libhoist_winch.so"))?;
+    packaging::fmu::write_fmu(&fmu, &libraries)?;
+    let folders: Vec<&str> = platforms.iter().map(|p| p.folder()).collect();
     println!(
-        "wrote {} (GUID {})",
+        "wrote {} (GUID {}; binaries: {})",
         fmu.display(),
-        hoist_winch::generated::GUID
+        hoist_winch::generated::GUID,
+        folders.join(", ")
     );
     Ok(())
 }

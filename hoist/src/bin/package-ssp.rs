@@ -26,12 +26,26 @@ Writes target/fmu/HoistWinch.fmu and target/fmu/HoistRunaway.ssp (HoistWinch + T
 options:
   --build-tramcar       build TramcarBrake.fmu first (cargo run --release -p fmu -- --no-run)
   --tramcar-fmu PATH    take TramcarBrake.fmu from PATH (default: target/fmu/TramcarBrake.fmu)
+  --platforms LIST      HoistWinch.fmu with the binaries of LIST too (`all`, or win64,darwin64),
+                        as `package-fmu -- --platforms LIST`
   -h, --help            this text";
 
-#[derive(Debug, Default, PartialEq)]
+#[derive(Debug, PartialEq)]
 struct Options {
     build_tramcar: bool,
     tramcar_fmu: Option<PathBuf>,
+    /// The platforms of HoistWinch.fmu (linux64 first, always).
+    platforms: Vec<fmu_platforms::Platform>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            build_tramcar: false,
+            tramcar_fmu: None,
+            platforms: vec![fmu_platforms::Platform::Linux64],
+        }
+    }
 }
 
 fn parse_args(args: impl Iterator<Item = String>) -> Result<Option<Options>, String> {
@@ -45,6 +59,12 @@ fn parse_args(args: impl Iterator<Item = String>) -> Result<Option<Options>, Str
                     .next()
                     .ok_or_else(|| format!("--tramcar-fmu needs a path\n\n{USAGE}"))?;
                 o.tramcar_fmu = Some(PathBuf::from(p));
+            }
+            "--platforms" => {
+                let list = args
+                    .next()
+                    .ok_or_else(|| format!("--platforms needs a list\n\n{USAGE}"))?;
+                o.platforms = fmu_platforms::parse(&list)?;
             }
             "-h" | "--help" => return Ok(None),
             other => return Err(format!("unknown option `{other}`\n\n{USAGE}")),
@@ -60,12 +80,9 @@ fn run(o: &Options) -> Result<(), String> {
     if o.build_tramcar {
         packaging::cargo(&root, &["run", "--release", "-p", "fmu", "--", "--no-run"])?;
     }
-    packaging::cargo(&root, &["build", "--release", "--lib", "-p", "hoist"])?;
+    let libraries = packaging::build_libraries(&root, &o.platforms)?;
     let hoist_fmu = out.join("HoistWinch.fmu");
-    packaging::fmu::write_fmu(
-        &hoist_fmu,
-        &target.join("release").join("libhoist_winch.so"),
-    )?;
+    packaging::fmu::write_fmu(&hoist_fmu, &libraries)?;
     println!("wrote {}", hoist_fmu.display());
 
     let tramcar_fmu = o
@@ -170,5 +187,7 @@ mod tests {
         assert!(args(&["--tramcar-fmu"]).is_err());
         assert_eq!(args(&["-h"]).unwrap(), None);
         assert!(args(&["--bogus"]).unwrap_err().contains("--bogus"));
+        let o = args(&["--platforms", "win64"]).unwrap().unwrap();
+        assert_eq!(o.platforms.len(), 2);
     }
 }

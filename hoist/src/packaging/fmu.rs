@@ -1,51 +1,60 @@
-//! HoistWinch.fmu: modelDescription.xml, binaries/linux64/HoistWinch.so and
+//! HoistWinch.fmu: modelDescription.xml, binaries/linux64/HoistWinch.so (and with
+//! `--platforms`, binaries/win64/HoistWinch.dll and binaries/darwin64/HoistWinch.dylib) and
 //! documentation/index.html, all taken from `hoist_winch::generated` (the constants the library
-//! was compiled with) and the release cdylib.
+//! was compiled with) and the release cdylibs.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use super::{contains, read_zip, write_zip, Entry, PLATFORM};
+use super::{contains, read_zip, write_zip, Entry};
+use fmu_platforms::Platform;
 use hoist_winch::generated;
 use hoist_winch::variables::MODEL_INFO;
 
-/// The archive's entries for the shared library `library`.
-fn entries(library: Vec<u8>) -> Vec<Entry> {
+/// The archive's entries for the shared libraries `libraries` (platform, contents).
+fn entries(libraries: Vec<(Platform, Vec<u8>)>) -> Result<Vec<Entry>, String> {
     let id = MODEL_INFO.model_identifier;
-    vec![
-        Entry {
-            name: "modelDescription.xml".into(),
-            data: generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
-            mode: 0o644,
-        },
-        Entry {
-            name: format!("binaries/{PLATFORM}/{id}.so"),
-            data: library,
+    let platforms: Vec<Platform> = libraries.iter().map(|(p, _)| *p).collect();
+    let mut entries = vec![Entry {
+        name: "modelDescription.xml".into(),
+        data: generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
+        mode: 0o644,
+    }];
+    for (p, data) in libraries {
+        entries.push(Entry {
+            name: p.entry(id),
+            data,
             mode: 0o755,
-        },
-        Entry {
-            name: "documentation/index.html".into(),
-            data: generated::DOCUMENTATION_HTML.as_bytes().to_vec(),
-            mode: 0o644,
-        },
-    ]
+        });
+    }
+    entries.push(Entry {
+        name: "documentation/index.html".into(),
+        data: fmu_platforms::documentation(generated::DOCUMENTATION_HTML, id, &platforms)?
+            .into_bytes(),
+        mode: 0o644,
+    });
+    Ok(entries)
 }
 
-/// Writes the FMU at `fmu` with the shared library at `library`, then reads it back and checks
-/// that it holds exactly these entries.
-pub fn write_fmu(fmu: &Path, library: &Path) -> Result<(), String> {
-    let lib =
-        std::fs::read(library).map_err(|e| format!("cannot read {}: {e}", library.display()))?;
-    // The library checks the GUID at fmi2Instantiate, so it holds the GUID string; if not, it
-    // was built from another variable table than this packager.
-    if !contains(&lib, generated::GUID.as_bytes()) {
-        return Err(format!(
-            "{} does not carry the GUID {} of this packager's modelDescription.xml: it was \
-             built from a different hoist/src/variables.rs; run the packager again",
-            library.display(),
-            generated::GUID
-        ));
+/// Writes the FMU at `fmu` with the shared libraries `libraries` (platform, path), then reads
+/// it back and checks that it holds exactly these entries.
+pub fn write_fmu(fmu: &Path, libraries: &[(Platform, PathBuf)]) -> Result<(), String> {
+    let mut binaries = Vec::new();
+    for (platform, library) in libraries {
+        let lib = std::fs::read(library)
+            .map_err(|e| format!("cannot read {}: {e}", library.display()))?;
+        // The library checks the GUID at fmi2Instantiate, so it holds the GUID string; if not,
+        // it was built from another variable table than this packager.
+        if !contains(&lib, generated::GUID.as_bytes()) {
+            return Err(format!(
+                "{} does not carry the GUID {} of this packager's modelDescription.xml: it was \
+                 built from a different hoist/src/variables.rs; run the packager again",
+                library.display(),
+                generated::GUID
+            ));
+        }
+        binaries.push((*platform, lib));
     }
-    let expected = entries(lib);
+    let expected = entries(binaries)?;
     write_zip(fmu, &expected)?;
     let found = read_zip(fmu)?;
     let same = found.len() == expected.len()
@@ -74,13 +83,14 @@ mod tests {
         let lib = dir.join("lib.so");
         let fmu = dir.join("H.fmu");
         std::fs::write(&lib, b"not a library of ours").unwrap();
-        let e = write_fmu(&fmu, &lib).unwrap_err();
+        let linux = [(Platform::Linux64, lib.clone())];
+        let e = write_fmu(&fmu, &linux).unwrap_err();
         assert!(e.contains("different hoist/src/variables.rs"), "{e}");
         assert!(!fmu.exists());
 
         let body = [b"\x7fELF..." as &[u8], generated::GUID.as_bytes(), b"..."].concat();
         std::fs::write(&lib, &body).unwrap();
-        write_fmu(&fmu, &lib).unwrap();
+        write_fmu(&fmu, &linux).unwrap();
         let entries = read_zip(&fmu).unwrap();
         let names: Vec<&str> = entries.iter().map(|(n, _)| n.as_str()).collect();
         assert_eq!(
@@ -92,6 +102,22 @@ mod tests {
             ]
         );
         assert_eq!(entries[1].1, body);
+        assert_eq!(entries[2].1, generated::DOCUMENTATION_HTML.as_bytes());
+
+        let all: Vec<(Platform, PathBuf)> =
+            fmu_platforms::ALL.iter().map(|p| (*p, lib.clone())).collect();
+        write_fmu(&fmu, &all).unwrap();
+        let names: Vec<String> = read_zip(&fmu).unwrap().into_iter().map(|(n, _)| n).collect();
+        assert_eq!(
+            names,
+            [
+                "modelDescription.xml",
+                "binaries/linux64/HoistWinch.so",
+                "binaries/win64/HoistWinch.dll",
+                "binaries/darwin64/HoistWinch.dylib",
+                "documentation/index.html"
+            ]
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -10,11 +10,10 @@ use std::io::{Read, Write};
 use std::path::{Component, Path, PathBuf};
 use std::process::Command;
 
+use fmu_platforms::Platform;
+use hoist_winch::variables::MODEL_INFO;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipArchive, ZipWriter};
-
-/// The FMI 2.0 platform folder of this build.
-pub const PLATFORM: &str = "linux64";
 
 /// The workspace root (the parent of the hoist crate's directory).
 pub fn workspace_root() -> PathBuf {
@@ -26,10 +25,21 @@ pub fn workspace_root() -> PathBuf {
 
 /// Cargo's target directory: `CARGO_TARGET_DIR` when set, else `<root>/target`.
 pub fn target_dir(root: &Path) -> PathBuf {
-    match std::env::var_os("CARGO_TARGET_DIR") {
-        Some(d) => root.join(d),
-        None => root.join("target"),
-    }
+    fmu_platforms::target_dir(root)
+}
+
+/// Sets up (`scripts/platforms-setup.sh`) and builds the HoistWinch library for `platforms`:
+/// (platform, path of the binary to pack), linux64 first.
+pub fn build_libraries(
+    root: &Path,
+    platforms: &[Platform],
+) -> Result<Vec<(Platform, PathBuf)>, String> {
+    fmu_platforms::setup(root, platforms)?;
+    let id = MODEL_INFO.model_identifier;
+    platforms
+        .iter()
+        .map(|&p| Ok((p, fmu_platforms::build(root, "hoist", "hoist_winch", id, p)?)))
+        .collect()
 }
 
 /// Runs the cargo that runs us with `args` in the workspace root.

@@ -1,0 +1,326 @@
+"""The binaries of every platform in TramcarBrake.fmu and HoistWinch.fmu (issue 13).
+
+`cargo run --release -p fmu -- --platforms all` (and the same for the hoist packagers) packs
+`binaries/win64/*.dll` and `binaries/darwin64/*.dylib` beside `binaries/linux64/*.so`;
+scripts/test.sh does it for the platforms whose tools scripts/platforms-setup.sh found
+(target/platforms/status). A platform that is not in the FMU is SKIPPED here with the reason
+from that file, never passed; the linux64 tests never depend on the others.
+
+- every binary exports exactly the FMI 2.0 functions (nm, mingw objdump -p, llvm-objdump
+  --macho --exports-trie for each slice of the universal dylib);
+- the DLL imports only Windows system DLLs that Windows 10 has, no MinGW runtime DLL;
+- the dylib is universal (x86_64 + arm64), links only libSystem, and needs macOS 10.12 / 11.0;
+- under wine, the C master tests/valgrind/driver.c (built with mingw) gives over the DLL exactly
+  the output of the same C master over the linux64 binary: the 100-instance run (result bits,
+  every log line) and the DefaultExperiment (every output at every point, bit for bit, which is
+  also the reference result extra/TramcarBrake_ref.csv);
+- `fmpy validate` and `fmutool -check` find nothing in the multi-platform FMUs.
+darwin64 is built and checked, never run: nothing here runs a Mach-O file.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from helpers import REPO
+
+TARGET = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+if not TARGET.is_absolute():
+    TARGET = REPO / TARGET
+FMUS = {
+    "TramcarBrake": TARGET / "fmu" / "TramcarBrake.fmu",
+    "HoistWinch": TARGET / "fmu" / "HoistWinch.fmu",
+}
+EXTENSIONS = {"linux64": "so", "win64": "dll", "darwin64": "dylib"}
+WINE = os.environ.get("WINE", "/usr/lib/wine/wine64")
+MINGW_GCC = "x86_64-w64-mingw32-gcc"
+MINGW_OBJDUMP = "x86_64-w64-mingw32-objdump"
+LLVM_OBJDUMP = "llvm-objdump-14"
+LLVM_LIPO = "llvm-lipo-14"
+BUILD = "scripts/platforms-setup.sh (as root), then `cargo run --release -p fmu -- --platforms all`"
+
+# FMI 2.0: the functions of both interfaces (fmi2Functions.h), 44 in all.
+FMI2_FUNCTIONS = sorted(
+    """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
+    fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode fmi2Terminate
+    fmi2Reset fmi2GetReal fmi2GetInteger fmi2GetBoolean fmi2GetString fmi2SetReal fmi2SetInteger
+    fmi2SetBoolean fmi2SetString fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate
+    fmi2SerializedFMUstateSize fmi2SerializeFMUstate fmi2DeSerializeFMUstate
+    fmi2GetDirectionalDerivative fmi2EnterEventMode fmi2NewDiscreteStates
+    fmi2EnterContinuousTimeMode fmi2CompletedIntegratorStep fmi2SetTime
+    fmi2SetContinuousStates fmi2GetDerivatives fmi2GetEventIndicators fmi2GetContinuousStates
+    fmi2GetNominalsOfContinuousStates fmi2SetRealInputDerivatives fmi2GetRealOutputDerivatives
+    fmi2DoStep fmi2CancelStep fmi2GetStatus fmi2GetRealStatus fmi2GetIntegerStatus
+    fmi2GetBooleanStatus fmi2GetStringStatus""".split()
+)
+
+# What the DLLs may import: Windows system DLLs, all present on Windows 10 (bcryptprimitives'
+# ProcessPrng and the synchronization API set's WaitOnAddress are the newest: Windows 10 and 8).
+WINDOWS_SYSTEM_DLLS = {
+    "kernel32.dll",
+    "ntdll.dll",
+    "msvcrt.dll",
+    "userenv.dll",
+    "ws2_32.dll",
+    "bcryptprimitives.dll",
+    "api-ms-win-core-synch-l1-2-0.dll",
+}
+MINGW_RUNTIME = re.compile(r"^(libgcc|libwinpthread|libstdc\+\+|libssp|libatomic)", re.I)
+
+
+def _status() -> dict[str, str | None]:
+    """target/platforms/status: part -> None when set up, else the reason it was skipped."""
+    path = TARGET / "platforms" / "status"
+    parts: dict[str, str | None] = {}
+    if path.is_file():
+        for line in path.read_text().splitlines():
+            name, _, rest = line.partition(" ")
+            parts[name] = None if rest == "ok" else rest.removeprefix("SKIPPED ").strip()
+    return parts
+
+
+def _skip_reason(part: str) -> str:
+    reason = _status().get(part, "not looked at: run scripts/platforms-setup.sh")
+    return f"{part} SKIPPED: {reason}" if reason else f"{part} was set up but not built ({BUILD})"
+
+
+def _fmu(model: str) -> Path:
+    path = FMUS[model]
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist (scripts/test.sh builds it)", pytrace=False)
+    return path
+
+
+def _binary(model: str, platform: str, tmp_path: Path) -> Path:
+    """The model's binary for `platform`, extracted to tmp_path; skipped when not in the FMU."""
+    member = f"binaries/{platform}/{model}.{EXTENSIONS[platform]}"
+    with zipfile.ZipFile(_fmu(model)) as z:
+        if member not in z.namelist():
+            pytest.skip(f"{FMUS[model].name} has no {member}: {_skip_reason(platform)}")
+        path = tmp_path / f"{model}.{EXTENSIONS[platform]}"
+        path.write_bytes(z.read(member))
+    return path
+
+
+def _tool(name: str, part: str) -> str:
+    found = shutil.which(name)
+    if not found:
+        pytest.skip(f"{name} not found ({_skip_reason(part)})")
+    return found
+
+
+def _run(cmd: list[str], **kw) -> subprocess.CompletedProcess:
+    proc = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600, **kw)
+    assert proc.returncode == 0, f"{cmd} exited {proc.returncode}:\n{proc.stdout}\n{proc.stderr}"
+    return proc
+
+
+def _expected_exports(model: str, tmp_path: Path) -> list[str]:
+    """TramcarBrake: the 44 FMI 2.0 functions. HoistWinch (Co-Simulation only): what its
+    linux64 binary exports, which must be FMI 2.0 functions only."""
+    if model == "TramcarBrake":
+        return FMI2_FUNCTIONS
+    names = _elf_exports(_binary(model, "linux64", tmp_path / "linux"))
+    assert set(names) <= set(FMI2_FUNCTIONS), set(names) - set(FMI2_FUNCTIONS)
+    return names
+
+
+def _elf_exports(path: Path) -> list[str]:
+    out = _run([_tool("nm", "linux64"), "-D", "--defined-only", path]).stdout
+    return sorted(line.split()[-1] for line in out.splitlines() if line.strip())
+
+
+def _pe_exports_and_imports(path: Path) -> tuple[list[str], list[str]]:
+    out = _run([_tool(MINGW_OBJDUMP, "win64"), "-p", path]).stdout
+    imports = re.findall(r"^\s*DLL Name: (\S+)", out, re.M)
+    table = out.split("[Ordinal/Name Pointer] Table", 1)
+    assert len(table) == 2, f"no export table in {path}:\n{out}"
+    exports = re.findall(r"^\s*\[\s*\d+\]\s+(\S+)\s*$", table[1].split("\n\n", 1)[0], re.M)
+    return sorted(exports), imports
+
+
+def _macho(args: list[str], path: Path) -> str:
+    return _run([_tool(LLVM_OBJDUMP, "darwin64"), "--macho", *args, path]).stdout
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("platforms")
+
+
+# The binary checks use Debian's tools (binutils, mingw, LLVM 14, wine): on Linux only. On the
+# native Windows and macOS runners (.github/workflows/platforms.yml) the other test modules
+# run the binaries themselves through fmpy.
+debian_tools = pytest.mark.skipif(
+    sys.platform != "linux", reason="the binary checks use Debian's tools: on Linux only"
+)
+
+
+@debian_tools
+@pytest.mark.parametrize("model", FMUS)
+def test_linux64_exports_exactly_the_fmi_functions(model, tmp_path):
+    path = _binary(model, "linux64", tmp_path)
+    assert _elf_exports(path) == _expected_exports(model, tmp_path)
+
+
+@debian_tools
+@pytest.mark.parametrize("model", FMUS)
+def test_win64_exports_exactly_the_fmi_functions_and_needs_no_mingw_runtime(model, tmp_path):
+    dll = _binary(model, "win64", tmp_path)
+    exports, imports = _pe_exports_and_imports(dll)
+    assert exports == _expected_exports(model, tmp_path)
+    assert not [d for d in imports if MINGW_RUNTIME.match(d)], f"MinGW runtime DLLs imported: {imports}"
+    assert {d.lower() for d in imports} <= WINDOWS_SYSTEM_DLLS, (
+        f"imports beyond the Windows system DLLs known to be on Windows 10: {imports} "
+        "(check them, then update WINDOWS_SYSTEM_DLLS and the README's platform table)"
+    )
+
+
+@debian_tools
+@pytest.mark.parametrize("model", FMUS)
+def test_darwin64_is_universal_links_only_libsystem_and_exports_exactly_the_fmi_functions(model, tmp_path):
+    dylib = _binary(model, "darwin64", tmp_path)
+    archs = _run([_tool(LLVM_LIPO, "darwin64"), "-archs", dylib]).stdout.split()
+    assert sorted(archs) == ["arm64", "x86_64"], archs
+    expected = _expected_exports(model, tmp_path)
+    minimum = {"x86_64": "10.12", "arm64": "11.0"}
+    for arch in archs:
+        trie = _macho(["--arch", arch, "--exports-trie"], dylib)
+        exports = sorted(m.removeprefix("_") for m in re.findall(r"^0x[0-9A-Fa-f]+\s+(\S+)", trie, re.M))
+        assert exports == expected, f"{arch}: {exports}"
+        used = _macho(["--arch", arch, "--dylibs-used"], dylib).splitlines()[1:]
+        libs = [line.split(" (")[0].strip() for line in used if line.strip()]
+        assert libs == [f"@rpath/{model}.dylib", "/usr/lib/libSystem.B.dylib"], f"{arch}: {libs}"
+        headers = _macho(["--arch", arch, "--private-headers"], dylib)
+        versions = re.findall(r"(?:minos|cmd LC_VERSION_MIN_MACOSX\n\s+cmdsize \d+\n\s+version) (\S+)", headers)
+        assert versions == [minimum[arch]], f"{arch}: minimum macOS {versions}"
+
+
+# ---- win64 under wine: the C master over the DLL and over the linux64 binary
+
+
+@pytest.fixture(scope="module")
+def wine_masters(work) -> dict[str, Path]:
+    """driver (native), driver.exe and the test-only ProcessPrng stub (mingw), in `work`."""
+    with zipfile.ZipFile(_fmu("TramcarBrake")) as z:
+        if "binaries/win64/TramcarBrake.dll" not in z.namelist():
+            pytest.skip(f"TramcarBrake.fmu has no win64 binary: {_skip_reason('win64')}")
+    if not (os.access(WINE, os.X_OK) and shutil.which(MINGW_GCC)):
+        pytest.skip(f"{WINE} or {MINGW_GCC} missing: {_skip_reason('win64-wine')}")
+    driver = REPO / "tests" / "valgrind" / "driver.c"
+    flags = ["-std=c11", "-Wall", "-Wextra", "-Werror", "-O1"]
+    _run(["cc", *flags, "-o", work / "driver", driver, "-ldl", "-lm"])
+    _run([MINGW_GCC, *flags, "-o", work / "driver.exe", driver])
+    stub = REPO / "tests" / "wine"
+    _run([MINGW_GCC, "-O1", "-Wall", "-Wextra", "-Werror", "-shared", "-o", work / "bcryptprimitives.dll",
+          stub / "bcryptprimitives.c", stub / "bcryptprimitives.def", "-lbcrypt"])
+    _binary("TramcarBrake", "win64", work)
+    _binary("TramcarBrake", "linux64", work)
+    return {"native": work / "driver", "exe": work / "driver.exe", "dll": work / "TramcarBrake.dll",
+            "so": work / "TramcarBrake.so"}
+
+
+def _guid() -> str:
+    with zipfile.ZipFile(_fmu("TramcarBrake")) as z:
+        xml = z.read("modelDescription.xml").decode()
+    return re.search(r'guid="([^"]+)"', xml).group(1)
+
+
+def _wine_env() -> dict[str, str]:
+    env = dict(os.environ, WINEDEBUG="-all", DRIVER_VERBOSE="1")
+    env["WINEPREFIX"] = str(TARGET / "platforms" / "wine")
+    return env
+
+
+def _both(masters: dict[str, Path], *args: str) -> tuple[subprocess.CompletedProcess, subprocess.CompletedProcess]:
+    env = _wine_env()
+    native = _run([masters["native"], masters["so"], _guid(), *args], env=env)
+    wine = _run([WINE, masters["exe"], masters["dll"], _guid(), *args], env=env, cwd=masters["exe"].parent)
+    return native, wine
+
+
+def _lines(text: str) -> list[str]:
+    return text.replace("\r\n", "\n").splitlines()
+
+
+@debian_tools
+def test_win64_c_master_under_wine_matches_linux_bit_for_bit(wine_masters):
+    native, wine = _both(wine_masters)
+    summary = _lines(native.stdout)
+    assert len(summary) == 1 and "0 failures" in summary[0], native.stdout
+    assert _lines(wine.stdout) == summary
+    logged = int(re.search(r"(\d+) messages logged", summary[0]).group(1))
+    assert len(_lines(native.stderr)) == logged > 1000
+    assert _lines(wine.stderr) == _lines(native.stderr), "the log lines differ under wine"
+    print(summary[0])
+
+
+@debian_tools
+def test_win64_default_scenario_under_wine_matches_linux_and_the_reference_bit_for_bit(wine_masters):
+    native, wine = _both(wine_masters, "scenario")
+    rows = _lines(native.stdout)
+    assert rows[-1].startswith("driver: scenario") and "0 failures" in rows[-1], rows[-1]
+    assert _lines(wine.stdout) == rows
+    print(rows[-1])
+    # and the reference result the packager computed through the linux64 binary (Rust importer)
+    with zipfile.ZipFile(_fmu("TramcarBrake")) as z:
+        reference = list(csv.reader(io.StringIO(z.read("extra/TramcarBrake_ref.csv").decode())))[1:]
+    assert len(reference) == len(rows) - 1 == 1001
+    for ref, row in zip(reference, rows):
+        cells = row.split(",")
+        bits = [struct.unpack(">d", bytes.fromhex(c))[0] if len(c) == 16 else float(c) for c in cells]
+        assert bits == [float(x) for x in ref], f"t = {ref[0]}"
+
+
+# ---- fmpy validate and fmutool -check over the multi-platform FMUs
+
+
+def _multi_platform(model: str) -> Path:
+    path = _fmu(model)
+    with zipfile.ZipFile(path) as z:
+        platforms = sorted({n.split("/")[1] for n in z.namelist() if n.startswith("binaries/")})
+    if platforms == ["linux64"]:
+        reasons = "; ".join(_skip_reason(p) for p in ("win64", "darwin64"))
+        pytest.skip(f"{path.name} carries linux64 only: {reasons}")
+    return path
+
+
+@pytest.mark.parametrize("model", FMUS)
+def test_multi_platform_fmu_passes_fmpy_validate(model):
+    from fmpy.validation import validate_fmu
+
+    problems = validate_fmu(str(_multi_platform(model)))
+    assert problems == [], "\n".join(problems)
+
+
+@pytest.mark.parametrize("model", FMUS)
+def test_multi_platform_fmu_passes_fmutool_check(model):
+    fmutool = Path(sys.executable).with_name("fmutool")
+    cmd = [str(fmutool)] if fmutool.exists() else [sys.executable, "-m", "fmu_manipulation_toolbox.cli.fmutool"]
+    proc = subprocess.run(cmd + ["-input", str(_multi_platform(model)), "-check"],
+                          capture_output=True, text=True, timeout=120)
+    output = re.sub(r"\x1b\[[0-9;]*m", "", proc.stdout + proc.stderr)
+    errors = [line for line in output.splitlines() if re.match(r"\s*(ERROR|CRITICAL)\b", line)]
+    assert proc.returncode == 0 and errors == [], output
+    assert "compliant with FMI-2.0" in output, output
+
+
+@pytest.mark.parametrize("model", FMUS)
+def test_documentation_lists_the_platforms_packed(model):
+    with zipfile.ZipFile(_fmu(model)) as z:
+        names = z.namelist()
+        html = z.read("documentation/index.html").decode()
+    for platform, ext in EXTENSIONS.items():
+        member = f"binaries/{platform}/{model}.{ext}"
+        assert (member in html) == (member in names), f"{member}: in the FMU {member in names}"
