@@ -219,6 +219,8 @@ mod tests {
         assert_eq!(o.platforms, fmu_platforms::ALL);
         assert!(o.no_run);
         assert!(args(&["--platforms"]).is_err());
-        assert!(args(&["--platforms", "amiga"]).unwrap_err().contains("amiga"));
+        assert!(args(&["--platforms", "amiga"])
+            .unwrap_err()
+            .contains("amiga"));
     }
 }

@@ -158,7 +158,10 @@ pub fn unpack_and_check(
     for p in platforms {
         expected.push((p.entry(id), None));
     }
-    expected.push(("documentation/index.html".to_string(), Some(html.as_bytes())));
+    expected.push((
+        "documentation/index.html".to_string(),
+        Some(html.as_bytes()),
+    ));
     for (name, contents) in extra {
         expected.push((format!("{EXTRA}/{name}"), Some(contents.as_bytes())));
     }
@@ -234,8 +237,10 @@ mod tests {
         );
 
         // three platforms: three binaries, and the documentation lists them
-        let all: Vec<(Platform, PathBuf)> =
-            fmu_platforms::ALL.iter().map(|p| (*p, lib.clone())).collect();
+        let all: Vec<(Platform, PathBuf)> = fmu_platforms::ALL
+            .iter()
+            .map(|p| (*p, lib.clone()))
+            .collect();
         write_fmu(&fmu, &all, &extra).unwrap();
         assert!(unpack_and_check(&fmu, &out, &[Platform::Linux64], &extra).is_err());
         unpack_and_check(&fmu, &out, &fmu_platforms::ALL, &extra).unwrap();

@@ -95,7 +95,9 @@ impl Platform {
         match self {
             Linux64 => "Linux x86-64, glibc 2.17 or later",
             Win64 => "Windows 10 or later, x86-64",
-            Darwin64 => "macOS 10.12 or later on x86-64, macOS 11 or later on Apple silicon (universal)",
+            Darwin64 => {
+                "macOS 10.12 or later on x86-64, macOS 11 or later on Apple silicon (universal)"
+            }
         }
     }
 
@@ -115,13 +117,9 @@ pub fn parse(list: &str) -> Result<Vec<Platform>, String> {
     for name in list.split(',').map(str::trim) {
         match name {
             "all" => wanted.extend(ALL),
-            other => wanted.push(
-                ALL.into_iter()
-                    .find(|p| p.folder() == other)
-                    .ok_or_else(|| {
-                        format!("unknown platform `{other}` (known: all, linux64, win64, darwin64)")
-                    })?,
-            ),
+            other => wanted.push(ALL.into_iter().find(|p| p.folder() == other).ok_or_else(
+                || format!("unknown platform `{other}` (known: all, linux64, win64, darwin64)"),
+            )?),
         }
     }
     Ok(ALL.into_iter().filter(|p| wanted.contains(p)).collect())
@@ -129,7 +127,11 @@ pub fn parse(list: &str) -> Result<Vec<Platform>, String> {
 
 /// The Documentation page with its "Platform" row (the generated one names linux64 only)
 /// listing `platforms`; unchanged when that is linux64 alone.
-pub fn documentation(html: &str, model_identifier: &str, platforms: &[Platform]) -> Result<String, String> {
+pub fn documentation(
+    html: &str,
+    model_identifier: &str,
+    platforms: &[Platform],
+) -> Result<String, String> {
     if platforms == [Linux64] {
         return Ok(html.to_string());
     }
@@ -223,15 +225,26 @@ fn run(root: &Path, cmd: &mut Command) -> Result<(), String> {
 fn cargo_rustc(root: &Path, package: &str, model_identifier: &str, t: &Target) -> Command {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
-    cmd.args(["rustc", "--release", "--lib", "-p", package, "--target", t.triple])
-        .args(["--", "-C", &format!("linker={}", t.linker)]);
+    cmd.args([
+        "rustc",
+        "--release",
+        "--lib",
+        "-p",
+        package,
+        "--target",
+        t.triple,
+    ])
+    .args(["--", "-C", &format!("linker={}", t.linker)]);
     if let Some(version) = t.deployment_target {
         let install_name = format!("@rpath/{model_identifier}.dylib");
         cmd.args(["-C", "linker-flavor=ld64.lld"])
             .args(["-C", "link-arg=-install_name", "-C"])
             .arg(format!("link-arg={install_name}"))
             .env("MACOSX_DEPLOYMENT_TARGET", version)
-            .env("SDKROOT", target_dir(root).join("platforms").join("MacOSX.sdk"));
+            .env(
+                "SDKROOT",
+                target_dir(root).join("platforms").join("MacOSX.sdk"),
+            );
     }
     cmd
 }
@@ -301,7 +314,10 @@ mod tests {
         let all = documentation(html, "M", &ALL).unwrap();
         assert!(all.contains("<th>Platforms</th>"), "{all}");
         for p in ALL {
-            assert!(all.contains(&p.entry("M")) && all.contains(p.requirement()), "{all}");
+            assert!(
+                all.contains(&p.entry("M")) && all.contains(p.requirement()),
+                "{all}"
+            );
         }
         assert!(documentation("<p>other</p>", "M", &ALL).is_err());
     }
@@ -314,7 +330,9 @@ mod tests {
             .get_args()
             .map(|a| a.to_string_lossy().into_owned())
             .collect();
-        assert!(args.windows(2).any(|w| w == ["--target", "aarch64-apple-darwin"]));
+        assert!(args
+            .windows(2)
+            .any(|w| w == ["--target", "aarch64-apple-darwin"]));
         assert!(args.contains(&"linker=ld64.lld-14".to_string()));
         assert!(args.contains(&"link-arg=@rpath/M.dylib".to_string()));
         let envs: Vec<(String, String)> = cmd
@@ -322,7 +340,9 @@ mod tests {
             .filter_map(|(k, v)| Some((k.to_str()?.to_string(), v?.to_str()?.to_string())))
             .collect();
         assert!(envs.contains(&("MACOSX_DEPLOYMENT_TARGET".into(), "11.0".into())));
-        assert!(envs.iter().any(|(k, v)| k == "SDKROOT" && v.ends_with("platforms/MacOSX.sdk")));
+        assert!(envs
+            .iter()
+            .any(|(k, v)| k == "SDKROOT" && v.ends_with("platforms/MacOSX.sdk")));
         let win = cargo_rustc(root, "p", "M", &WINDOWS[0]);
         assert_eq!(win.get_envs().count(), 0);
     }

@@ -104,10 +104,16 @@ mod tests {
         assert_eq!(entries[1].1, body);
         assert_eq!(entries[2].1, generated::DOCUMENTATION_HTML.as_bytes());
 
-        let all: Vec<(Platform, PathBuf)> =
-            fmu_platforms::ALL.iter().map(|p| (*p, lib.clone())).collect();
+        let all: Vec<(Platform, PathBuf)> = fmu_platforms::ALL
+            .iter()
+            .map(|p| (*p, lib.clone()))
+            .collect();
         write_fmu(&fmu, &all).unwrap();
-        let names: Vec<String> = read_zip(&fmu).unwrap().into_iter().map(|(n, _)| n).collect();
+        let names: Vec<String> = read_zip(&fmu)
+            .unwrap()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect();
         assert_eq!(
             names,
             [

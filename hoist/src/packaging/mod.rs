@@ -38,7 +38,12 @@ pub fn build_libraries(
     let id = MODEL_INFO.model_identifier;
     platforms
         .iter()
-        .map(|&p| Ok((p, fmu_platforms::build(root, "hoist", "hoist_winch", id, p)?)))
+        .map(|&p| {
+            Ok((
+                p,
+                fmu_platforms::build(root, "hoist", "hoist_winch", id, p)?,
+            ))
+        })
         .collect()
 }
 
