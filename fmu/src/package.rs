@@ -52,11 +52,6 @@ fn entries(
     Ok(entries)
 }
 
-/// Whether `haystack` contains `needle`.
-fn contains(haystack: &[u8], needle: &[u8]) -> bool {
-    !needle.is_empty() && haystack.windows(needle.len()).any(|w| w == needle)
-}
-
 /// Writes the FMU at `fmu` with the shared libraries `libraries` (platform, path) and the
 /// files `extra` (name, contents) under `extra/`.
 pub fn write_fmu(
@@ -64,22 +59,7 @@ pub fn write_fmu(
     libraries: &[(Platform, PathBuf)],
     extra: &[(String, String)],
 ) -> Result<(), String> {
-    let mut binaries = Vec::new();
-    for (platform, library) in libraries {
-        let lib = std::fs::read(library)
-            .map_err(|e| format!("cannot read {}: {e}", library.display()))?;
-        // The library checks the GUID at fmi2Instantiate, so it holds the GUID string; if it
-        // is not there, the library was built from another variable table than this packager.
-        if !contains(&lib, generated::GUID.as_bytes()) {
-            return Err(format!(
-                "{} does not carry the GUID {} of this packager's modelDescription.xml: it was \
-                 built from a different src/variables.rs; run the packager again",
-                library.display(),
-                generated::GUID
-            ));
-        }
-        binaries.push((*platform, lib));
-    }
+    let binaries = fmu_platforms::read_binaries(libraries, generated::GUID, "src/variables.rs")?;
     let entries = entries(binaries, extra)?;
     if let Some(dir) = fmu.parent() {
         std::fs::create_dir_all(dir)

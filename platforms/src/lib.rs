@@ -93,7 +93,7 @@ impl Platform {
     /// What the binary needs to load, for the documentation page.
     pub fn requirement(self) -> &'static str {
         match self {
-            Linux64 => "Linux x86-64, glibc 2.17 or later",
+            Linux64 => "Linux x86-64, glibc 2.34 or later",
             Win64 => "Windows 10 or later, x86-64",
             Darwin64 => {
                 "macOS 10.12 or later on x86-64, macOS 11 or later on Apple silicon (universal)"
@@ -159,6 +159,32 @@ pub fn documentation(
         &row,
         &format!("<tr><th>Platforms</th><td>{}</td></tr>", cells.join("<br>")),
     ))
+}
+
+/// Reads the binaries `libraries` (platform, path) to pack, each checked to carry the GUID
+/// `guid`: the library checks the GUID at fmi2Instantiate, so it holds the GUID string; if it
+/// is not there, the library was built from another variable table (`variables_rs`) than the
+/// packager.
+pub fn read_binaries(
+    libraries: &[(Platform, PathBuf)],
+    guid: &str,
+    variables_rs: &str,
+) -> Result<Vec<(Platform, Vec<u8>)>, String> {
+    let mut binaries = Vec::new();
+    for (platform, library) in libraries {
+        let lib = std::fs::read(library)
+            .map_err(|e| format!("cannot read {}: {e}", library.display()))?;
+        let needle = guid.as_bytes();
+        if needle.is_empty() || !lib.windows(needle.len()).any(|w| w == needle) {
+            return Err(format!(
+                "{} does not carry the GUID {guid} of this packager's modelDescription.xml: it \
+                 was built from a different {variables_rs}; run the packager again",
+                library.display(),
+            ));
+        }
+        binaries.push((*platform, lib));
+    }
+    Ok(binaries)
 }
 
 /// Runs `scripts/platforms-setup.sh --require` for the platforms other than linux64: installs

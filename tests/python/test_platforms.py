@@ -131,6 +131,7 @@ def _expected_exports(model: str, tmp_path: Path) -> list[str]:
     linux64 binary exports, which must be FMI 2.0 functions only."""
     if model == "TramcarBrake":
         return FMI2_FUNCTIONS
+    (tmp_path / "linux").mkdir(exist_ok=True)
     names = _elf_exports(_binary(model, "linux64", tmp_path / "linux"))
     assert set(names) <= set(FMI2_FUNCTIONS), set(names) - set(FMI2_FUNCTIONS)
     return names
@@ -169,9 +170,12 @@ debian_tools = pytest.mark.skipif(
 
 @debian_tools
 @pytest.mark.parametrize("model", FMUS)
-def test_linux64_exports_exactly_the_fmi_functions(model, tmp_path):
+def test_linux64_exports_exactly_the_fmi_functions_and_needs_glibc_2_34(model, tmp_path):
     path = _binary(model, "linux64", tmp_path)
     assert _elf_exports(path) == _expected_exports(model, tmp_path)
+    # the README's platform table: glibc 2.34 or later (the newest symbol version imported)
+    versions = re.findall(r"GLIBC_(\d+)\.(\d+)", _run([_tool("objdump", "linux64"), "-T", path]).stdout)
+    assert max((int(a), int(b)) for a, b in versions) <= (2, 34), sorted(set(versions))
 
 
 @debian_tools

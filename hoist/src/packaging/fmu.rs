@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{contains, read_zip, write_zip, Entry};
+use super::{read_zip, write_zip, Entry};
 use fmu_platforms::Platform;
 use hoist_winch::generated;
 use hoist_winch::variables::MODEL_INFO;
@@ -38,22 +38,8 @@ fn entries(libraries: Vec<(Platform, Vec<u8>)>) -> Result<Vec<Entry>, String> {
 /// Writes the FMU at `fmu` with the shared libraries `libraries` (platform, path), then reads
 /// it back and checks that it holds exactly these entries.
 pub fn write_fmu(fmu: &Path, libraries: &[(Platform, PathBuf)]) -> Result<(), String> {
-    let mut binaries = Vec::new();
-    for (platform, library) in libraries {
-        let lib = std::fs::read(library)
-            .map_err(|e| format!("cannot read {}: {e}", library.display()))?;
-        // The library checks the GUID at fmi2Instantiate, so it holds the GUID string; if not,
-        // it was built from another variable table than this packager.
-        if !contains(&lib, generated::GUID.as_bytes()) {
-            return Err(format!(
-                "{} does not carry the GUID {} of this packager's modelDescription.xml: it was \
-                 built from a different hoist/src/variables.rs; run the packager again",
-                library.display(),
-                generated::GUID
-            ));
-        }
-        binaries.push((*platform, lib));
-    }
+    let binaries =
+        fmu_platforms::read_binaries(libraries, generated::GUID, "hoist/src/variables.rs")?;
     let expected = entries(binaries)?;
     write_zip(fmu, &expected)?;
     let found = read_zip(fmu)?;

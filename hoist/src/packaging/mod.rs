@@ -124,8 +124,3 @@ pub fn read_zip(path: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     }
     Ok(out)
 }
-
-/// Whether `haystack` contains `needle`.
-pub fn contains(haystack: &[u8], needle: &[u8]) -> bool {
-    !needle.is_empty() && haystack.windows(needle.len()).any(|w| w == needle)
-}
