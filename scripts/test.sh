@@ -94,7 +94,13 @@ grep -E 'driver:|definitely lost|indirectly lost|possibly lost|ERROR SUMMARY' "$
 step "platforms: scripts/platforms-setup.sh --no-install"
 bash scripts/platforms-setup.sh --no-install
 status_file="${CARGO_TARGET_DIR:-target}/platforms/status"
-part() { grep -E "^$1 " "$status_file" | head -n 1 | cut -d' ' -f2-; }
+# the status of one part ("ok" or "SKIPPED <reason>"), empty when it was not looked at
+part() {
+    if [[ -f "$status_file" ]]; then
+        awk -v p="$1" '$1 == p { sub(/^[^ ]+ /, ""); print; exit }' "$status_file"
+    fi
+    return 0
+}
 platforms=linux64
 for p in win64 darwin64; do
     if [[ "$(part "$p")" == ok ]]; then platforms+=",$p"; fi
@@ -144,7 +150,9 @@ summary() {
     if [[ -n "$qemu_result" ]]; then
         printf '  %-14s %s\n' aarch64-linux "$qemu_result"
     else
-        printf '  %-14s %s\n' aarch64-linux "$(part aarch64-linux)"
+        local a
+        a=$(part aarch64-linux)
+        printf '  %-14s %s\n' aarch64-linux "${a:-SKIPPED not looked at}"
     fi
 }
 
