@@ -33,11 +33,13 @@ fn entries(libraries: Vec<(Platform, Vec<u8>)>) -> Result<Vec<Entry>, String> {
             .into_bytes(),
         mode: 0o644,
     });
-    entries.extend(model_description::FMU_LICENSE_FILES.map(|(name, text)| Entry {
-        name: name.into(),
-        data: text.as_bytes().to_vec(),
-        mode: 0o644,
-    }));
+    entries.extend(
+        model_description::FMU_LICENSE_FILES.map(|(name, text)| Entry {
+            name: name.into(),
+            data: text.as_bytes().to_vec(),
+            mode: 0o644,
+        }),
+    );
     Ok(entries)
 }
 

@@ -108,14 +108,7 @@ impl<M: Model> Instance<M> {
                 let vr = vr.ok_or("vr[] is NULL with nvr > 0")?;
                 let order = order.ok_or("order[] is NULL with nvr > 0")?;
                 let value = value.ok_or("value[] is NULL with nvr > 0")?;
-                if vr.len() != order.len() || vr.len() != value.len() {
-                    return Err(format!(
-                        "vr[] has {} elements, order[] {}, value[] {}",
-                        vr.len(),
-                        order.len(),
-                        value.len()
-                    ));
-                }
+                same_lengths(vr.len(), &[("order[]", order.len()), ("value[]", value.len())])?;
                 let mut new = Vec::with_capacity(vr.len());
                 for ((&r, &k), &x) in vr.iter().zip(order).zip(value) {
                     Self::check_input_derivative(r, k, x)?;
@@ -183,14 +176,7 @@ impl<M: Model> Instance<M> {
                 let vr = vr.ok_or("vr[] is NULL with nvr > 0")?;
                 let order = order.ok_or("order[] is NULL with nvr > 0")?;
                 let value = value.ok_or("value[] is NULL with nvr > 0")?;
-                if vr.len() != order.len() || vr.len() != value.len() {
-                    return Err(format!(
-                        "vr[] has {} elements, order[] {}, value[] {}",
-                        vr.len(),
-                        order.len(),
-                        value.len()
-                    ));
-                }
+                same_lengths(vr.len(), &[("order[]", order.len()), ("value[]", value.len())])?;
                 for (&r, &k) in vr.iter().zip(order) {
                     let def = variables::lookup::<M>(r, VarType::Real)?;
                     if def.causality != Causality::Output {

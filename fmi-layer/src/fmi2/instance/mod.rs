@@ -127,6 +127,19 @@ fn tolerance_at(t: f64) -> f64 {
     TIME_TOLERANCE * (1.0 + t.abs())
 }
 
+/// The arrays of a call that go with `vr[]` (e.g. `value[]`, `order[]`): each must have as many
+/// elements as `vr[]` (`others` are (name, length)).
+fn same_lengths(vr: usize, others: &[(&str, usize)]) -> Result<(), String> {
+    if others.iter().all(|&(_, n)| n == vr) {
+        return Ok(());
+    }
+    let rest: Vec<String> = others
+        .iter()
+        .map(|(name, n)| format!("{name} {n}"))
+        .collect();
+    Err(format!("vr[] has {vr} elements, {}", rest.join(", ")))
+}
+
 impl<M: Model> Instance<M> {
     /// `fmi2Instantiate`. Refuses (`None`, with a logged message) a NULL instance name, an
     /// unknown `fmuType`, Model Exchange for a model without it (`INFO.model_exchange` is

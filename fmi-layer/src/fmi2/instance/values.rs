@@ -76,13 +76,7 @@ impl<M: Model> Instance<M> {
             |inst| {
                 let vr = vr.ok_or("vr[] is NULL with nvr > 0")?;
                 let value = value.ok_or("value[] is NULL with nvr > 0")?;
-                if vr.len() != value.len() {
-                    return Err(format!(
-                        "vr[] has {} elements, value[] {}",
-                        vr.len(),
-                        value.len()
-                    ));
-                }
+                same_lengths(vr.len(), &[("value[]", value.len())])?;
                 for &r in vr {
                     variables::lookup::<M>(r, ty)?;
                 }
@@ -131,13 +125,7 @@ impl<M: Model> Instance<M> {
             |inst| {
                 let vr = vr.ok_or("vr[] is NULL with nvr > 0")?;
                 let value = value.ok_or("value[] is NULL with nvr > 0")?;
-                if vr.len() != value.len() {
-                    return Err(format!(
-                        "vr[] has {} elements, value[] {}",
-                        vr.len(),
-                        value.len()
-                    ));
-                }
+                same_lengths(vr.len(), &[("value[]", value.len())])?;
                 let state = inst.now.state;
                 let mut checked = Vec::with_capacity(vr.len());
                 for (&r, &x) in vr.iter().zip(value) {
