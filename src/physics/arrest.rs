@@ -11,6 +11,7 @@
 
 use super::equations::{frozen, stepping, Derived, Frozen, Span, THIRD};
 use super::events::{active_events, Event};
+use super::math;
 use super::modes::{Car, Dir, Mode, Phase, Roller, Rope};
 use super::params::{ParamError, Params};
 use super::peaks::{segment_peaks, Peak};
@@ -169,8 +170,8 @@ impl Arrest {
             n: params.n(),
             m_car: params.mass,
             m_total: params.combined_mass(),
-            g_sin: params.gravity * a.sin(),
-            g_cos: params.gravity * a.cos(),
+            g_sin: params.gravity * math::sin(a),
+            g_cos: params.gravity * math::cos(a),
             roller_mass: params.roller_inertia / (params.roller_radius * params.roller_radius),
             brake_force: params.braking_force(),
             inv_heat_capacity: 1.0 / params.heat_capacity,

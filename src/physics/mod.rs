@@ -12,12 +12,14 @@
 //! - `peaks`: the peak rope force and deceleration per segment;
 //! - `report`: outputs, rates and the energy account;
 //! - `model_exchange`: the run seen by a Model-Exchange master;
-//! - `snapshot` (with the byte `codec`): the state serialized.
+//! - `snapshot` (with the byte `codec`): the state serialized;
+//! - `math`: sin, cos, exp, atan2 that give the same bits on every platform.
 
 mod arrest;
 mod codec;
 mod equations;
 mod events;
+mod math;
 mod model_exchange;
 mod modes;
 pub mod params;

@@ -1,6 +1,7 @@
 //! Parameters of the arrest model (MODEL.md), their validation and the closed-form quantities
 //! derived from them. Pure Rust: no FMI words here.
 
+use super::math;
 use std::fmt;
 
 /// Declares [`Params`] with each parameter written once (its doc, field name, type and
@@ -332,7 +333,7 @@ impl Params {
     /// Net slope factor s_e = sin α − f cos α.
     pub fn slope_factor(&self) -> f64 {
         let a = self.shaft_angle();
-        a.sin() - self.travel_resistance * a.cos()
+        math::sin(a) - self.travel_resistance * math::cos(a)
     }
     /// Kinetic braking force of one absorber at the rope, F_k = n μk F_p r_f / r \[N\].
     pub fn braking_force(&self) -> f64 {

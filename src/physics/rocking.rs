@@ -4,6 +4,7 @@
 
 use super::equations::Frozen;
 use super::events::{active_events, Event};
+use super::math;
 use super::modes::{Car, Phase, Roller, Rope};
 use super::state::*;
 use crate::solver::{bracketed_root, Integrator, Segment, System, MAX_EVENTS};
@@ -86,8 +87,8 @@ impl Rocking {
     /// The state at time t.
     pub(super) fn state(&self, t: f64) -> [f64; NS] {
         let tau = t - self.t0;
-        let e = (-self.sigma * tau).exp();
-        let (s, c) = (self.omega * tau).sin_cos();
+        let e = math::exp(-self.sigma * tau);
+        let (s, c) = math::sin_cos(self.omega * tau);
         let (a, b, w, sg) = (self.a, self.b, self.omega, self.sigma);
         let u = e * (a * c + b * s);
         let v = e * ((b * w - sg * a) * c - (a * w + sg * b) * s);
@@ -112,7 +113,7 @@ impl Rocking {
         // v = exp(-sigma t) (p cos(w t) + q sin(w t)) = 0 where w t = phi + pi/2 (mod pi)
         let (a, b, w, sg) = (self.a, self.b, self.omega, self.sigma);
         let (p, q) = (b * w - sg * a, -(a * w + sg * b));
-        let phase = q.atan2(p) + std::f64::consts::FRAC_PI_2;
+        let phase = math::atan2(q, p) + std::f64::consts::FRAC_PI_2;
         // the first root beyond a hair of the half period (the run may start at a stop)
         let pi = std::f64::consts::PI;
         let k = ((1e-9 * pi - phase) / pi).ceil();

@@ -260,11 +260,6 @@ def _lines(text: str) -> list[str]:
     return [line for line in text.replace("\r\n", "\n").splitlines() if not line.startswith("wine: ")]
 
 
-def _ulps(a: str, b: str) -> int:
-    """How many representable doubles apart two hex bit patterns are (same sign assumed)."""
-    return abs(int(a, 16) - int(b, 16))
-
-
 @debian_tools
 def test_win64_c_master_under_wine_matches_linux_bit_for_bit(wine_masters):
     native, wine = _both(wine_masters)
@@ -284,26 +279,19 @@ def test_win64_c_master_under_wine_matches_linux_bit_for_bit(wine_masters):
 
 @debian_tools
 def test_win64_default_scenario_under_wine_matches_linux_and_the_reference(wine_masters):
-    """The DefaultExperiment: 1001 points x 17 outputs. Bit for bit, except where an output goes
-    through a function of the platform's C math library (the closed-form rocking after the first
-    stop calls exp and atan2, which the DLL imports from msvcrt: wine's own implementation here,
-    Microsoft's on Windows): there a value may be 1 ulp apart. Seen here: one value (the car's
-    velocity at t = 2.04 s); the states, and so every later point, stay bit-identical."""
+    """The DefaultExperiment: 1001 points x 17 outputs, bit for bit. (The physics takes sin, cos,
+    exp and atan2 from the pure-Rust libm crate, not from the platform's C library, whose last
+    bits differ: msvcrt once gave the car velocity at t = 2.04 s 1 ulp apart.)"""
     native, wine = _both(wine_masters, "scenario")
     rows = _lines(native.stdout)
     assert rows[-1].startswith("driver: scenario") and "0 failures" in rows[-1], rows[-1]
     wine_rows = _lines(wine.stdout)
-    assert len(wine_rows) == len(rows) and wine_rows[-1] == rows[-1], wine_rows[-1]
-    apart = []
-    for native_row, wine_row in zip(rows[:-1], wine_rows[:-1]):
-        for k, (a, b) in enumerate(zip(native_row.split(","), wine_row.split(","))):
-            if a != b:
-                assert len(a) == 16 and _ulps(a, b) == 1, f"{native_row} vs {wine_row}"
-                apart.append((native_row.split(",")[0], k))
-    # brakingDistance (column 1) is the same at every point, and at most 1 value in 1000 differs
-    assert not [a for a in apart if a[1] == 1], apart
-    assert len(apart) <= 17, apart
-    print(rows[-1], f"; {len(apart)} of {17 * (len(rows) - 1)} values 1 ulp apart: {apart}")
+    assert len(wine_rows) == len(rows), wine_rows[-1]
+    apart = [
+        (native_row, wine_row) for native_row, wine_row in zip(rows, wine_rows) if native_row != wine_row
+    ]
+    assert not apart, f"{len(apart)} of {len(rows)} rows differ, first: {apart[0]}"
+    print(rows[-1], f"; all {17 * (len(rows) - 1)} values bit-identical")
     # and the reference result the packager computed through the linux64 binary (Rust importer)
     with zipfile.ZipFile(_fmu("TramcarBrake")) as z:
         reference = list(csv.reader(io.StringIO(z.read("extra/TramcarBrake_ref.csv").decode())))[1:]
