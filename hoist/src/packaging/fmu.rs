@@ -117,7 +117,9 @@ mod tests {
                 "binaries/linux64/HoistWinch.so",
                 "binaries/win64/HoistWinch.dll",
                 "binaries/darwin64/HoistWinch.dylib",
-                "documentation/index.html"
+                "documentation/index.html",
+                "documentation/licenses/LICENSE-MIT.txt",
+                "documentation/licenses/LICENSE-APACHE.txt"
             ]
         );
         std::fs::remove_dir_all(&dir).unwrap();
