@@ -12,18 +12,21 @@
 //! - [`fmi2`]: FMI 2.0 — its state machine table, `Instance<M>` (every FMI 2.0 function in
 //!   safe Rust), the C types of its headers and the `export_fmi2!` shell.
 
+pub mod ffi;
 pub mod fmi2;
+pub mod instance;
 pub mod interface;
 pub mod logging;
 pub mod model;
 pub mod serialize;
 pub mod snapshot;
+pub mod standard;
 pub mod status;
 pub mod variables;
 
-pub use fmi2::instance::{EventInfo, FmuStateHandle, Instance, StatusKind};
 pub use fmi2::shell;
 pub use fmi2::state::{Call, State, States};
+pub use fmi2::{EventInfo, FmuStateHandle, Instance, StatusKind};
 pub use interface::Interface;
 pub use logging::LogSink;
 pub use model::{Model, ModelError, Value, Values};

@@ -1,4 +1,4 @@
-//! The contract between the generic FMI 2.0 layer and a model. The layer owns the values of all
+//! The contract between the generic FMI layer (both standards) and a model. The layer owns the values of all
 //! variables (indexed by value reference, typed by the table), the state machine, logging and
 //! the C ABI; the model owns the physics. Nothing here knows about tramcars.
 
@@ -107,6 +107,20 @@ pub trait Model: Clone + Send + 'static {
         t_end: f64,
         event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), ModelError>;
+
+    /// As `do_step`, but the step ends early at the model's first discrete event after the
+    /// current time and before `t_end` (FMI 3.0 Co-Simulation with early return): returns
+    /// `Some(t_event)` with the outputs at `t_event` in `values`, or `None` when the step
+    /// reached `t_end`. Stepping on from `t_event` must give the same results as a step that
+    /// did not stop. Default: the model has no such events (`do_step`).
+    fn do_step_to_event(
+        &mut self,
+        values: &mut Values,
+        t_end: f64,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<Option<f64>, ModelError> {
+        self.do_step(values, t_end, event).map(|()| None)
+    }
 
     /// Set the `order`-th time derivative of the continuous Real input `vr` for the next
     /// `do_step` (fmi2SetRealInputDerivatives; the layer has checked that `vr` is a Real input,

@@ -5,7 +5,7 @@
 //!
 //! | offset | size | content                                                      |
 //! |--------|------|--------------------------------------------------------------|
-//! | 0      | 8    | magic `FMI2RSST`                                             |
+//! | 0      | 8    | magic: `FMI2RSST` (FMI 2.0), `FMI3RSST` (FMI 3.0)            |
 //! | 8      | 4    | format version (`FORMAT_VERSION`)                            |
 //! | 12     | 8    | total length of the buffer in bytes                          |
 //! | 20     | 8    | FNV-1a 64 checksum of every byte except this field           |
@@ -33,7 +33,6 @@ use crate::model::{Model, Value, Values};
 use crate::snapshot::{InputDerivative, MachineState, Pending, Snapshot};
 use model_description::{Causality, VarType, Variability};
 
-pub(crate) const MAGIC: [u8; 8] = *b"FMI2RSST";
 /// 4: the TramcarBrake integrator state holds a DOP853 segment (7 dense-output rows, end derivatives).
 pub(crate) const FORMAT_VERSION: u32 = 4;
 /// Magic, version, length, checksum.
@@ -67,7 +66,7 @@ fn put_opt(out: &mut Vec<u8>, x: Option<f64>) {
 
 pub(crate) fn serialize<M: Model, S: MachineState>(s: &Snapshot<M, S>) -> Vec<u8> {
     let mut out = Vec::with_capacity(256 + 9 * s.values.0.len());
-    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&S::MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&[0; 16]); // length and checksum, filled in below
     out.extend_from_slice(&(M::GUID.len() as u32).to_le_bytes());
@@ -167,7 +166,7 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
             buf.len()
         ));
     }
-    if buf[..8] != MAGIC {
+    if buf[..8] != S::MAGIC {
         return Err("not a serialized state of this FMU (wrong magic bytes)".into());
     }
     let version = u32::from_le_bytes(buf[8..12].try_into().unwrap());

@@ -7,11 +7,27 @@ use std::fmt;
 
 use crate::interface::Interface;
 use crate::model::{Model, Values};
+use crate::standard::Phase;
 
 /// A state of a standard's state machine, as far as FMU states and their byte format need it.
 pub trait MachineState: Copy + Eq + fmt::Debug + fmt::Display + 'static {
     /// The state right after instantiation (and after a reset).
     const INSTANTIATED: Self;
+    /// Initialization Mode and Event Mode (named in messages).
+    const INITIALIZATION_MODE: Self;
+    const EVENT_MODE: Self;
+    /// Continuous-Time Mode (Model Exchange).
+    const CONTINUOUS_TIME_MODE: Self;
+    /// The state after a failed step or event iteration (recoverable by restoring an FMU
+    /// state or a reset).
+    const ERROR: Self;
+    /// The state after an internal error (only freeing the instance is allowed).
+    const FATAL: Self;
+    /// The first bytes of a serialized FMU state of this standard: a state of one standard
+    /// is never taken for one of the other (their state codes differ).
+    const MAGIC: [u8; 8];
+    /// What the state means to the shared code.
+    fn phase(self) -> Phase;
     /// The state's code in a serialized FMU state.
     fn code(self) -> u8;
     /// The state of a code.

@@ -23,6 +23,51 @@ pub fn lookup<M: Model>(vr: u32, ty: VarType) -> Result<&'static VarDef, String>
     Ok(def)
 }
 
+/// Variables a standard adds to the model's table (FMI 3.0: the independent variable `time`
+/// and one variable per event indicator, after the table's value references; FMI 2.0: none).
+/// They are Real, can be read and never set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Extras {
+    /// The value reference of `time`.
+    pub time: Option<u32>,
+    /// The value reference of `eventIndicator1`, and how many there are.
+    pub first_event_indicator: u32,
+    pub event_indicators: u32,
+}
+
+/// One variable of [`Extras`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extra {
+    Time,
+    /// Event indicator `k` (0-based; its name says `k + 1`).
+    EventIndicator(usize),
+}
+
+impl Extras {
+    pub const NONE: Extras = Extras {
+        time: None,
+        first_event_indicator: 0,
+        event_indicators: 0,
+    };
+
+    /// Which added variable `vr` is, if it is one.
+    pub fn of(self, vr: u32) -> Option<Extra> {
+        if self.time == Some(vr) {
+            return Some(Extra::Time);
+        }
+        let k = vr.checked_sub(self.first_event_indicator)?;
+        (k < self.event_indicators).then_some(Extra::EventIndicator(k as usize))
+    }
+
+    /// Its name in the modelDescription.
+    pub fn name(extra: Extra) -> String {
+        match extra {
+            Extra::Time => "time".into(),
+            Extra::EventIndicator(k) => format!("eventIndicator{}", k + 1),
+        }
+    }
+}
+
 /// " unit" for messages ("" without a unit).
 pub fn unit_of(def: &VarDef) -> String {
     def.unit.map(|u| format!(" {u}")).unwrap_or_default()

@@ -17,15 +17,17 @@
 //!   build of the crate that expands the macro; see [`sys`]).
 
 use std::borrow::Cow;
-use std::ffi::{c_char, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::Mutex;
+use std::ffi::{CStr, CString};
+use std::panic::catch_unwind;
 
 /// The C types of the FMI 2.0 headers, under the name the macro uses.
 pub use super::c_types as sys;
 
-use super::instance::EventInfo;
+use super::state::{Call, Fmi2};
 use super::{FmuStateHandle, Instance};
+use crate::ffi;
+pub use crate::ffi::{c_str, c_text, slice, slice_mut, Component};
+use crate::instance::EventInfo;
 use crate::logging::LogSink;
 use crate::model::Model;
 use crate::status::Status;
@@ -34,11 +36,6 @@ use crate::status::Status;
 pub const TYPES_PLATFORM: &CStr = c"default";
 /// `fmi2GetVersion`.
 pub const VERSION: &CStr = c"2.0";
-
-/// What an `fmi2Component` points to.
-pub struct Component<M: Model> {
-    instance: Mutex<Instance<M>>,
-}
 
 /// The master's `fmi2CallbackLogger` with its component environment and the instance name.
 struct CLogger {
@@ -74,10 +71,6 @@ fn c_message(text: &str) -> CString {
     CString::new(out).expect("NUL bytes removed")
 }
 
-fn c_text(text: &str) -> CString {
-    CString::new(text.replace('\0', "")).expect("NUL bytes removed")
-}
-
 impl LogSink for CLogger {
     fn log(&self, status: Status, category: &str, message: &str) {
         let category = c_text(category);
@@ -95,68 +88,6 @@ impl LogSink for CLogger {
                 message.as_ptr(),
             )
         }
-    }
-}
-
-/// The text of a panic payload.
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        format!("panic: {s}")
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        format!("panic: {s}")
-    } else {
-        "panic".to_string()
-    }
-}
-
-/// A C string argument; `None` for NULL, invalid UTF-8 replaced.
-///
-/// # Safety
-/// `p` is NULL or points to a NUL-terminated string that lives for `'a`.
-pub unsafe fn c_str<'a>(p: *const c_char) -> Option<Cow<'a, str>> {
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL, and the caller guarantees a NUL-terminated string living for 'a.
-    Some(unsafe { CStr::from_ptr(p) }.to_string_lossy())
-}
-
-/// Is `n` elements of `T` a size a slice can have? (A larger count is garbage from the master
-/// and must not reach `from_raw_parts`.)
-fn plausible<T>(n: usize) -> bool {
-    n.checked_mul(std::mem::size_of::<T>().max(1))
-        .is_some_and(|bytes| bytes <= isize::MAX as usize)
-}
-
-/// An input array of `n` elements; `None` if `p` is NULL while `n > 0` (or `n` is absurd).
-///
-/// # Safety
-/// If `p` is not NULL and `n > 0`, it points to `n` initialized, aligned elements that are
-/// not written by anyone else during `'a`.
-pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() || !plausible::<T>(n) {
-        None
-    } else {
-        // SAFETY: non-NULL, n > 0 and of a possible size; the caller guarantees n valid elements.
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-/// An output array of `n` elements; `None` if `p` is NULL while `n > 0` (or `n` is absurd).
-///
-/// # Safety
-/// If `p` is not NULL and `n > 0`, it points to `n` aligned elements, writable and not
-/// accessed by anyone else during `'a`.
-pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() || !plausible::<T>(n) {
-        None
-    } else {
-        // SAFETY: as for `slice`, and the caller guarantees exclusive access for 'a.
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
     }
 }
 
@@ -277,10 +208,7 @@ pub unsafe fn instantiate<M: Model>(
             sink,
             logging_on != 0,
         )?;
-        let component = Box::new(Component {
-            instance: Mutex::new(instance),
-        });
-        Some(Box::into_raw(component).cast::<c_void>())
+        Some(Component::into_raw(instance))
     });
     made.ok().flatten().unwrap_or(std::ptr::null_mut())
 }
@@ -294,27 +222,8 @@ pub unsafe fn with<M: Model>(
     function: &str,
     f: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> sys::fmi2Status {
-    if c.is_null() {
-        return Status::Error.raw();
-    }
-    // SAFETY: a live component of this library for this model (caller); shared access only,
-    // the instance itself is behind the mutex.
-    let component = unsafe { &*c.cast::<Component<M>>() };
-    // A panic is caught inside the lock, so the mutex is never poisoned by one; if it were,
-    // the instance is fatal anyway and its state is still readable.
-    let mut instance = component
-        .instance
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner());
-    let status = match catch_unwind(AssertUnwindSafe(|| f(&mut instance))) {
-        Ok(status) => status,
-        Err(payload) => {
-            let message = panic_message(payload.as_ref());
-            catch_unwind(AssertUnwindSafe(|| instance.fatal(function, &message)))
-                .unwrap_or(Status::Fatal)
-        }
-    };
-    status.raw()
+    // SAFETY: forwarded (caller).
+    unsafe { ffi::with::<M, Fmi2>(c, function, f) }.raw()
 }
 
 /// `fmi2FreeInstance`: drops the component (NULL is ignored).
@@ -322,19 +231,8 @@ pub unsafe fn with<M: Model>(
 /// # Safety
 /// As for [`with`]; `c` must not be used again.
 pub unsafe fn free_instance<M: Model>(c: sys::fmi2Component) {
-    if c.is_null() {
-        return;
-    }
-    let _ = catch_unwind(|| {
-        // SAFETY: a live component created by `instantiate` with Box::into_raw (caller), not
-        // used after this call.
-        let component = unsafe { Box::from_raw(c.cast::<Component<M>>()) };
-        let mut instance = component
-            .instance
-            .into_inner()
-            .unwrap_or_else(|poisoned| poisoned.into_inner());
-        instance.free_instance();
-    });
+    // SAFETY: forwarded (caller).
+    unsafe { ffi::free::<M, Fmi2>(c, Call::FreeInstance) }
 }
 
 /// Expand the FMI 2.0 C API (common, Co-Simulation and Model Exchange functions) for a model
@@ -1347,11 +1245,11 @@ mod tests {
         assert_eq!(Status::Fatal.raw(), fmi_sys::fmi2::fmi2Status_fmi2Fatal);
         assert_eq!(Status::Pending.raw(), fmi_sys::fmi2::fmi2Status_fmi2Pending);
         assert_eq!(
-            crate::fmi2::instance::FMI2_CO_SIMULATION,
+            crate::fmi2::FMI2_CO_SIMULATION,
             fmi_sys::fmi2::fmi2Type_fmi2CoSimulation
         );
         assert_eq!(
-            crate::fmi2::instance::FMI2_MODEL_EXCHANGE,
+            crate::fmi2::FMI2_MODEL_EXCHANGE,
             fmi_sys::fmi2::fmi2Type_fmi2ModelExchange
         );
         // fmi2EventInfo, field by field

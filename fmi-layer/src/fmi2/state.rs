@@ -15,6 +15,7 @@ use std::fmt;
 
 pub use crate::interface::Interface;
 use crate::snapshot::MachineState;
+use crate::standard::{Phase, Standard};
 
 /// What FMI 2.0 says of an interface: its `fmi2Type` and the states of its state machine.
 impl Interface {
@@ -131,6 +132,26 @@ impl State {
 /// What FMU states and their byte format need of an FMI 2.0 state.
 impl MachineState for State {
     const INSTANTIATED: State = State::Instantiated;
+    const INITIALIZATION_MODE: State = State::InitializationMode;
+    const EVENT_MODE: State = State::EventMode;
+    const CONTINUOUS_TIME_MODE: State = State::ContinuousTimeMode;
+    const ERROR: State = State::Error;
+    const FATAL: State = State::Fatal;
+    const MAGIC: [u8; 8] = *b"FMI2RSST";
+
+    fn phase(self) -> Phase {
+        match self {
+            State::Instantiated => Phase::Instantiated,
+            State::InitializationMode => Phase::Initialization,
+            State::EventMode => Phase::Event,
+            State::ContinuousTimeMode => Phase::ContinuousTime,
+            State::StepComplete => Phase::Step,
+            State::Terminated => Phase::Terminated,
+            State::Error => Phase::Error,
+            State::Fatal => Phase::Fatal,
+            State::StepInProgress | State::StepFailed | State::StepCanceled => Phase::Other,
+        }
+    }
 
     fn code(self) -> u8 {
         self as u8
@@ -381,6 +402,52 @@ impl Call {
             (true, false) => "Model Exchange",
             _ => "Co-Simulation and Model Exchange",
         }
+    }
+}
+
+/// FMI 2.0 as the shared instance code sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Fmi2;
+
+impl Standard for Fmi2 {
+    type State = State;
+    type Call = Call;
+    const VERSION: &'static str = "FMI 2.0";
+    const PREFIX: &'static str = "fmi2";
+    const FMU_STATE_TYPE: &'static str = "fmi2FMUstate";
+    const SET_FMU_STATE: &'static str = "fmi2SetFMUstate";
+    const RESET: &'static str = "fmi2Reset";
+    const FREE_INSTANCE: &'static str = "fmi2FreeInstance";
+    const SERIALIZED_FMU_STATE_SIZE: &'static str = "fmi2SerializedFMUstateSize";
+    const EXIT_INITIALIZATION_MODE: &'static str = "fmi2ExitInitializationMode";
+    const CAN_GET_AND_SET_FMU_STATE: &'static str = "canGetAndSetFMUstate";
+    const CAN_SERIALIZE_FMU_STATE: &'static str = "canSerializeFMUstate";
+
+    fn interface_name(interface: Interface) -> String {
+        format!("{interface} (fmuType = {})", interface.type_name())
+    }
+
+    fn refusal(call: Call, interface: Interface, state: State) -> Option<String> {
+        let allowed = call.allowed(interface);
+        if allowed.contains(state) {
+            return None;
+        }
+        let hint = if state == State::Fatal {
+            "; after fmi2Fatal only fmi2FreeInstance is allowed"
+        } else {
+            ""
+        };
+        Some(if allowed.is_empty() {
+            format!(
+                "{call}: not allowed in state {state}: it is a function of {} and this instance was created for {interface} (fmuType = {})",
+                call.interfaces(),
+                interface.type_name()
+            ) + hint
+        } else {
+            format!(
+                "{call}: not allowed in state {state} of a {interface} instance (allowed in: {allowed}){hint}"
+            )
+        })
     }
 }
 

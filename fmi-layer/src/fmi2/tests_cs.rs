@@ -214,7 +214,7 @@ fn in_state<M: Model>(interface: Interface, state: State) -> Option<(Instance<M>
             // a force beyond forceLimit makes the model fail
             assert_eq!(i.set_real(Some(&[FORCE]), Some(&[5000.0])), Status::Ok);
             let status = if me {
-                i.new_discrete_states(Some(&mut instance::EventInfo::default()))
+                i.new_discrete_states(Some(&mut EventInfo::default()))
             } else {
                 i.do_step(0.0, 0.1, false)
             };
@@ -298,7 +298,7 @@ fn invoke<M: Model>(i: &mut Instance<M>, call: Call) -> Status {
         Call::GetBooleanStatus => i.get_boolean_status(3, Some(&mut 1)),
         Call::GetStringStatus => i.get_string_status(1, true),
         Call::EnterEventMode => i.enter_event_mode(),
-        Call::NewDiscreteStates => i.new_discrete_states(Some(&mut instance::EventInfo::default())),
+        Call::NewDiscreteStates => i.new_discrete_states(Some(&mut EventInfo::default())),
         Call::EnterContinuousTimeMode => i.enter_continuous_time_mode(),
         Call::CompletedIntegratorStep => {
             i.completed_integrator_step(true, Some(&mut true), Some(&mut true))
@@ -1110,7 +1110,7 @@ fn unsupported_capabilities_say_so() {
     };
     let mut r = Instance::<Rigid>::instantiate(
         Some("ball1"),
-        instance::FMI2_CO_SIMULATION,
+        FMI2_CO_SIMULATION,
         Some(Rigid::GUID),
         Some(Box::new(sink)),
         false,

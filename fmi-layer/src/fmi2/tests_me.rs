@@ -23,7 +23,7 @@ fn me_instance(logging_on: bool) -> (Me, Log) {
     };
     let inst = Me::instantiate(
         Some("me1"),
-        instance::FMI2_MODEL_EXCHANGE,
+        FMI2_MODEL_EXCHANGE,
         Some(MeBall::GUID),
         Some(Box::new(sink)),
         logging_on,
@@ -582,7 +582,7 @@ fn a_state_of_one_interface_is_refused_by_the_other() {
     let l = log.clone();
     let mut cs = Instance::<MeBall>::instantiate(
         Some("cs1"),
-        instance::FMI2_CO_SIMULATION,
+        FMI2_CO_SIMULATION,
         Some(MeBall::GUID),
         Some(Box::new(move |s: Status, c: &str, m: &str| {
             l.lock().unwrap().push((s, c.into(), m.into()))

@@ -1,10 +1,10 @@
-//! Model Exchange: continuous states, derivatives, event indicators, nominals, time, the
-//! event iteration (`fmi2NewDiscreteStates`) and the mode switches between event mode and
-//! continuous-time mode.
+//! Model Exchange, for both standards: continuous states, derivatives, event indicators,
+//! nominals, time, the event iteration (`fmi2NewDiscreteStates`, `fmi3UpdateDiscreteStates`)
+//! and the mode switches between event mode and continuous-time mode.
 
 use super::*;
 
-impl<M: Model> Instance<M> {
+impl<M: Model, S: Standard> Instance<M, S> {
     /// The number of continuous states: the table's variables named by a `derivative_of`.
     pub fn number_of_states() -> usize {
         M::VARIABLES
@@ -77,30 +77,36 @@ impl<M: Model> Instance<M> {
             .expect("a model exists in eventMode and continuousTimeMode")
     }
 
-    /// `fmi2EnterEventMode`: from continuousTimeMode (or eventMode) to eventMode; the current
-    /// time becomes the event instant (`fmi2SetTime` cannot go back before it).
-    pub fn enter_event_mode(&mut self) -> Status {
-        self.run(Call::EnterEventMode, String::new, |inst| {
-            inst.now.state = State::EventMode;
+    /// `EnterEventMode`: to event mode; the current time becomes the event instant (the time
+    /// cannot be set back before it).
+    pub(crate) fn to_event_mode(&mut self, call: S::Call) -> Status {
+        self.run(call, String::new, |inst| {
+            inst.now.state = S::State::EVENT_MODE;
             inst.now.event_time = inst.now.time;
             Ok(Done::Ok)
         })
     }
 
-    /// `fmi2NewDiscreteStates`: the event iteration of the model at the current time (mode
-    /// switches, jumps of the continuous states). The model settles every switch in one
-    /// call, so `newDiscreteStatesNeeded` is false; it never asks to terminate, its nominals
-    /// never change and it has no time events. A model failure leaves values and model as
-    /// they were and puts the instance into state `error`.
-    pub fn new_discrete_states(&mut self, info: Option<&mut EventInfo>) -> Status {
-        self.run(Call::NewDiscreteStates, String::new, |inst| {
-            let info = info.ok_or("fmi2eventInfo is NULL")?;
+    /// The event iteration of the model at the current time (mode switches, jumps of the
+    /// continuous states). The model settles every switch in one call, so no further
+    /// iteration is needed; it never asks to terminate, its nominals never change and it has
+    /// no time events. A model failure leaves values and model as they were and puts the
+    /// instance into the error state. `info` is `None` when the master passed NULL for what
+    /// the standard requires (`what` names it).
+    pub(crate) fn event_iteration(
+        &mut self,
+        call: S::Call,
+        info: Option<&mut EventInfo>,
+        what: &str,
+    ) -> Status {
+        self.run(call, String::new, |inst| {
+            let info = info.ok_or_else(|| format!("{what} is NULL"))?;
             inst.refresh(Need::ModelInputs)?;
             let t = inst.now.time;
             let logger = &inst.logger;
             let mut event = |what: std::fmt::Arguments<'_>| {
                 logger.log(Status::Ok, LogCategory::Events, || {
-                    format!("fmi2NewDiscreteStates: event at t = {t}: {what}")
+                    format!("{call}: event at t = {t}: {what}")
                 })
             };
             let model = inst
@@ -118,34 +124,38 @@ impl<M: Model> Instance<M> {
                     Ok(Done::Ok)
                 }
                 Err(e) => {
-                    inst.now.state = State::Error;
+                    inst.now.state = S::State::ERROR;
                     Err(format!(
-                        "the model failed in the event iteration at t = {t}: {e}; values and states are those before the call, the instance is in state error (fmi2SetFMUstate or fmi2Reset recover)"
+                        "the model failed in the event iteration at t = {t}: {e}; values and states are those before the call, the instance is in state {} ({} or {} recover)",
+                        S::State::ERROR,
+                        S::SET_FMU_STATE,
+                        S::RESET
                     ))
                 }
             }
         })
     }
 
-    /// `fmi2EnterContinuousTimeMode`.
-    pub fn enter_continuous_time_mode(&mut self) -> Status {
-        self.run(Call::EnterContinuousTimeMode, String::new, |inst| {
-            inst.now.state = State::ContinuousTimeMode;
+    /// `EnterContinuousTimeMode`.
+    pub(crate) fn to_continuous_time_mode(&mut self, call: S::Call) -> Status {
+        self.run(call, String::new, |inst| {
+            inst.now.state = S::State::CONTINUOUS_TIME_MODE;
             Ok(Done::Ok)
         })
     }
 
-    /// `fmi2CompletedIntegratorStep`: the master accepted an integrator step at the current
+    /// `CompletedIntegratorStep`: the master accepted an integrator step at the current
     /// time (the model updates its running extremes). The model never asks for an event or
     /// to terminate here: `enterEventMode` and `terminateSimulation` are false.
-    pub fn completed_integrator_step(
+    pub(crate) fn integrator_step_completed(
         &mut self,
+        call: S::Call,
         no_set_fmu_state_prior_to_current_point: bool,
         enter_event_mode: Option<&mut bool>,
         terminate_simulation: Option<&mut bool>,
     ) -> Status {
         self.run(
-            Call::CompletedIntegratorStep,
+            call,
             || {
                 format!(
                     "noSetFMUStatePriorToCurrentPoint = {no_set_fmu_state_prior_to_current_point}"
@@ -164,12 +174,12 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2SetTime`: a finite time, not before the last event instant (an event cannot be
+    /// `SetTime`: a finite time, not before the last event instant (an event cannot be
     /// undone; `fmi2SetFMUstate` can go back). Times after `stopTime` are accepted: a
     /// variable-step integrator evaluates the model beyond the end of its interval.
-    pub fn set_time(&mut self, time: f64) -> Status {
+    pub(crate) fn time_to(&mut self, call: S::Call, time: f64) -> Status {
         self.run(
-            Call::SetTime,
+            call,
             || format!("time = {time}"),
             |inst| {
                 if !time.is_finite() {
@@ -187,7 +197,7 @@ impl<M: Model> Instance<M> {
                     .map_err(|e| format!("time = {time} is refused by the model: {e}"))?;
                 inst.now.model = Some(next);
                 inst.now.time = time;
-                if inst.now.state == State::EventMode {
+                if inst.now.state.phase() == Phase::Event {
                     inst.now.event_time = time;
                 }
                 inst.now.pending.raise(Pending::Outputs);
@@ -196,11 +206,11 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2SetContinuousStates`: `nx` finite states in the order of the `derivative`
-    /// attributes (ModelStructure/Derivatives).
-    pub fn set_continuous_states(&mut self, x: Option<&[f64]>) -> Status {
+    /// `SetContinuousStates`: `nx` finite states in the order of the `derivative`
+    /// attributes (the state derivatives of the ModelStructure).
+    pub(crate) fn states_to(&mut self, call: S::Call, x: Option<&[f64]>) -> Status {
         self.run(
-            Call::SetContinuousStates,
+            call,
             || format!("x = {}", x.map_or("NULL".into(), list)),
             |inst| {
                 let x = Self::sized(
@@ -228,12 +238,12 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2GetDerivatives`: the state derivatives at the current time, states and inputs.
+    /// `GetDerivatives` (FMI 3.0 `GetContinuousStateDerivatives`): the state derivatives at the current time, states and inputs.
     /// A non-finite derivative (states far outside the model's range) is `fmi2Discard`
     /// (the integrator should reduce its step), and nothing is written.
-    pub fn get_derivatives(&mut self, dx: Option<&mut [f64]>) -> Status {
+    pub(crate) fn derivatives(&mut self, call: S::Call, dx: Option<&mut [f64]>) -> Status {
         self.get_finite_vector(
-            Call::GetDerivatives,
+            call,
             dx,
             (
                 "derivatives[]",
@@ -246,11 +256,11 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2GetEventIndicators`: `ni` indicators at the current time, states and inputs (an
+    /// `GetEventIndicators`: `ni` indicators at the current time, states and inputs (an
     /// event is a change of sign). Non-finite values are `fmi2Discard`, as for derivatives.
-    pub fn get_event_indicators(&mut self, z: Option<&mut [f64]>) -> Status {
+    pub(crate) fn event_indicators(&mut self, call: S::Call, z: Option<&mut [f64]>) -> Status {
         self.get_finite_vector(
-            Call::GetEventIndicators,
+            call,
             z,
             (
                 "eventIndicators[]",
@@ -263,13 +273,13 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// The shared part of `fmi2GetDerivatives` and `fmi2GetEventIndicators`: the caller's
+    /// The shared part of `GetDerivatives` and `GetEventIndicators`: the caller's
     /// array must have the FMU's size; the model fills a scratch copy (on the stack for up to
     /// 64 elements: no allocation per call), which is handed over only if every value is
     /// finite, else `fmi2Discard` naming the first bad element.
     pub(super) fn get_finite_vector(
         &mut self,
-        call: Call,
+        call: S::Call,
         out: Option<&mut [f64]>,
         (array, count, expected, of_what): (&str, &str, usize, &str),
         name_of: fn(usize) -> String,
@@ -304,11 +314,11 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2GetContinuousStates`.
-    pub fn get_continuous_states(&mut self, x: Option<&mut [f64]>) -> Status {
+    /// `GetContinuousStates`.
+    pub(crate) fn states(&mut self, call: S::Call, x: Option<&mut [f64]>) -> Status {
         let n = x.as_ref().map_or(0, |a| a.len());
         self.run(
-            Call::GetContinuousStates,
+            call,
             || format!("nx = {n}"),
             |inst| {
                 let x = Self::sized(
@@ -325,11 +335,11 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2GetNominalsOfContinuousStates` (each finite and > 0, as the standard requires).
-    pub fn get_nominals_of_continuous_states(&mut self, nominal: Option<&mut [f64]>) -> Status {
+    /// `GetNominalsOfContinuousStates` (each finite and > 0, as the standard requires).
+    pub(crate) fn nominals(&mut self, call: S::Call, nominal: Option<&mut [f64]>) -> Status {
         let n = nominal.as_ref().map_or(0, |a| a.len());
         self.run(
-            Call::GetNominalsOfContinuousStates,
+            call,
             || format!("nx = {n}"),
             |inst| {
                 let nominal = Self::sized(

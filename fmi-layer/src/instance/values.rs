@@ -1,12 +1,14 @@
-//! `fmi2Get*` / `fmi2Set*` by value reference: which variable may be set in which state, the
+//! Get and set by value reference (`fmi2Get*` / `fmi2Set*`, `fmi3Get*` / `fmi3Set*`): which variable may be set in which state, the
 //! checks of every element before any is applied, and where a read value comes from (the
 //! instance's values, brought up to date by `refresh`, or the probe model before
 //! initialization).
 
 use super::*;
+use crate::variables::{Extra, Extras};
 
-/// May `def` be set in `state`? (FMI 2.0 CS, footnotes of the calling-sequence table.)
-fn may_set(def: &VarDef, state: State) -> bool {
+/// May `def` be set in a state of `phase`? (FMI 2.0, footnotes of the calling-sequence
+/// tables; FMI 3.0, the same rules per mode.)
+fn may_set(def: &VarDef, phase: Phase) -> bool {
     if def.variability == Variability::Constant
         || matches!(
             def.causality,
@@ -16,23 +18,24 @@ fn may_set(def: &VarDef, state: State) -> bool {
         return false;
     }
     let input = def.causality == Causality::Input;
-    match state {
-        State::Instantiated => {
+    match phase {
+        Phase::Instantiated => {
             input || matches!(def.initial, Some(Initial::Exact) | Some(Initial::Approx))
         }
-        State::InitializationMode => input || def.initial == Some(Initial::Exact),
-        State::StepComplete | State::EventMode => {
+        Phase::Initialization => input || def.initial == Some(Initial::Exact),
+        Phase::Step | Phase::Event => {
             input
                 || (def.causality == Causality::Parameter
                     && def.variability == Variability::Tunable)
         }
-        State::ContinuousTimeMode => input && def.variability == Variability::Continuous,
+        Phase::ContinuousTime => input && def.variability == Variability::Continuous,
         _ => false,
     }
 }
 
 /// Why `def` cannot be set in `state` (for the message).
-fn why_not_settable(def: &VarDef, state: State) -> String {
+fn why_not_settable<S: Standard>(def: &VarDef, state: S::State) -> String {
+    let phase = state.phase();
     match def.causality {
         Causality::Output => "it is an output, computed by the FMU; outputs cannot be set".into(),
         Causality::CalculatedParameter => {
@@ -42,18 +45,22 @@ fn why_not_settable(def: &VarDef, state: State) -> String {
         Causality::Independent => "it is the independent variable; it cannot be set".into(),
         _ if def.variability == Variability::Constant => "it is a constant".into(),
         Causality::Parameter if def.variability == Variability::Fixed => format!(
-            "it is a fixed parameter: it can be set only in states instantiated and \
-             initializationMode (before fmi2ExitInitializationMode), the instance is in {state}"
+            "it is a fixed parameter: it can be set only in states {} and {} (before {}), the \
+             instance is in {state}",
+            S::State::INSTANTIATED,
+            S::State::INITIALIZATION_MODE,
+            S::EXIT_INITIALIZATION_MODE
         ),
-        Causality::Input if state == State::ContinuousTimeMode => format!(
-            "it is a {} input: in continuousTimeMode only continuous inputs can be set \
-             (discrete inputs in eventMode)",
-            def.variability.as_str()
+        Causality::Input if phase == Phase::ContinuousTime => format!(
+            "it is a {} input: in {state} only continuous inputs can be set (discrete inputs \
+             in {})",
+            def.variability.as_str(),
+            S::State::EVENT_MODE
         ),
-        Causality::Parameter if state == State::ContinuousTimeMode => {
-            "parameters cannot be set in continuousTimeMode (tunable parameters in eventMode)"
-                .into()
-        }
+        Causality::Parameter if phase == Phase::ContinuousTime => format!(
+            "parameters cannot be set in {state} (tunable parameters in {})",
+            S::State::EVENT_MODE
+        ),
         c => format!(
             "a variable of causality {c:?}, variability {:?} cannot be set in state {state}",
             def.variability
@@ -61,10 +68,10 @@ fn why_not_settable(def: &VarDef, state: State) -> String {
     }
 }
 
-impl<M: Model> Instance<M> {
-    pub(super) fn get<T>(
+impl<M: Model, S: Standard> Instance<M, S> {
+    pub(crate) fn get<T>(
         &mut self,
-        call: Call,
+        call: S::Call,
         ty: VarType,
         vr: Option<&[u32]>,
         value: Option<&mut [T]>,
@@ -77,11 +84,32 @@ impl<M: Model> Instance<M> {
                 let vr = vr.ok_or("vr[] is NULL with nvr > 0")?;
                 let value = value.ok_or("value[] is NULL with nvr > 0")?;
                 same_lengths(vr.len(), &[("value[]", value.len())])?;
+                let extras = S::extras::<M>();
+                let mut indicators = false;
                 for &r in vr {
-                    variables::lookup::<M>(r, ty)?;
+                    match extras.of(r) {
+                        Some(extra) if ty != VarType::Real => {
+                            return Err(format!(
+                                "{} (vr {r}) is a Real variable, not a {ty:?} one",
+                                Extras::name(extra)
+                            ))
+                        }
+                        Some(extra) => indicators |= matches!(extra, Extra::EventIndicator(_)),
+                        None => {
+                            variables::lookup::<M>(r, ty)?;
+                        }
+                    }
                 }
                 inst.refresh(Need::Values)?;
-                let from_init = inst.now.state == State::InitializationMode
+                // the event indicators, if any is asked for (all computed at once)
+                let z = if indicators {
+                    let mut z = vec![0.0; extras.event_indicators as usize];
+                    inst.with_me_model(|m| m.me_event_indicators(&mut z))?;
+                    z
+                } else {
+                    Vec::new()
+                };
+                let from_init = inst.now.state.phase() == Phase::Initialization
                     && vr
                         .iter()
                         .any(|&r| variables::is_calculated(&M::VARIABLES[r as usize]));
@@ -89,6 +117,17 @@ impl<M: Model> Instance<M> {
                     inst.probe()?;
                 }
                 for (out, &r) in value.iter_mut().zip(vr) {
+                    match extras.of(r) {
+                        Some(Extra::Time) => {
+                            *out = convert(Value::Real(inst.now.time));
+                            continue;
+                        }
+                        Some(Extra::EventIndicator(k)) => {
+                            *out = convert(Value::Real(z[k]));
+                            continue;
+                        }
+                        None => {}
+                    }
                     let source = match &inst.probe {
                         Some(probe)
                             if from_init && variables::is_calculated(&M::VARIABLES[r as usize]) =>
@@ -105,9 +144,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// Validate every element, then apply all (a refused call changes nothing).
-    pub(super) fn set<T: Copy + std::fmt::Debug>(
+    pub(crate) fn set<T: Copy + std::fmt::Debug>(
         &mut self,
-        call: Call,
+        call: S::Call,
         ty: VarType,
         vr: Option<&[u32]>,
         value: Option<&[T]>,
@@ -128,13 +167,28 @@ impl<M: Model> Instance<M> {
                 same_lengths(vr.len(), &[("value[]", value.len())])?;
                 let state = inst.now.state;
                 let mut checked = Vec::with_capacity(vr.len());
+                let extras = S::extras::<M>();
                 for (&r, &x) in vr.iter().zip(value) {
+                    match extras.of(r) {
+                        Some(Extra::Time) => {
+                            return Err(format!(
+                                "cannot set time (vr {r}) to {x:?}: it is the independent variable; it cannot be set"
+                            ))
+                        }
+                        Some(extra) => {
+                            return Err(format!(
+                                "cannot set {} (vr {r}) to {x:?}: it is an event indicator, computed by the FMU",
+                                Extras::name(extra)
+                            ))
+                        }
+                        None => {}
+                    }
                     let def = variables::lookup::<M>(r, ty)?;
-                    if !may_set(def, state) {
+                    if !may_set(def, state.phase()) {
                         return Err(format!(
                             "cannot set {} (vr {r}) to {x:?}: {}",
                             def.name,
-                            why_not_settable(def, state)
+                            why_not_settable::<S>(def, state)
                         ));
                     }
                     checked.push((r, check(def, x)?));
@@ -175,65 +229,12 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    pub fn get_real(&mut self, vr: Option<&[u32]>, value: Option<&mut [f64]>) -> Status {
-        self.get(Call::GetReal, VarType::Real, vr, value, |v| match v {
-            Value::Real(x) => x,
-            other => unreachable!("type checked: {other:?}"),
-        })
-    }
-
-    pub fn get_integer(&mut self, vr: Option<&[u32]>, value: Option<&mut [i32]>) -> Status {
-        self.get(Call::GetInteger, VarType::Integer, vr, value, |v| match v {
-            Value::Integer(i) => i,
-            other => unreachable!("type checked: {other:?}"),
-        })
-    }
-
-    /// Booleans as `fmi2Boolean` (1 = true, 0 = false).
-    pub fn get_boolean(&mut self, vr: Option<&[u32]>, value: Option<&mut [i32]>) -> Status {
-        self.get(Call::GetBoolean, VarType::Boolean, vr, value, |v| match v {
-            Value::Boolean(b) => i32::from(b),
-            other => unreachable!("type checked: {other:?}"),
-        })
-    }
-
-    pub fn set_real(&mut self, vr: Option<&[u32]>, value: Option<&[f64]>) -> Status {
-        self.set(
-            Call::SetReal,
-            VarType::Real,
-            vr,
-            value,
-            variables::check_real,
-        )
-    }
-
-    pub fn set_integer(&mut self, vr: Option<&[u32]>, value: Option<&[i32]>) -> Status {
-        self.set(
-            Call::SetInteger,
-            VarType::Integer,
-            vr,
-            value,
-            variables::check_integer,
-        )
-    }
-
-    /// Booleans as `fmi2Boolean` (any non-zero value is true).
-    pub fn set_boolean(&mut self, vr: Option<&[u32]>, value: Option<&[i32]>) -> Status {
-        self.set(
-            Call::SetBoolean,
-            VarType::Boolean,
-            vr,
-            value,
-            variables::check_boolean,
-        )
-    }
-
-    /// `fmi2GetString` / `fmi2SetString`: the model has no String variables, so any value
+    /// Get and set of Strings: the model has no String variables, so any value
     /// reference is refused; `nvr = 0` is fine. `arrays_present`: the value array is not NULL
     /// (only looked at when `nvr > 0`).
-    pub(super) fn string_access(
+    pub(crate) fn string_access(
         &mut self,
-        call: Call,
+        call: S::Call,
         vr: Option<&[u32]>,
         arrays_present: bool,
     ) -> Status {
@@ -259,13 +260,5 @@ impl<M: Model> Instance<M> {
                 }
             },
         )
-    }
-
-    pub fn get_string(&mut self, vr: Option<&[u32]>, value_present: bool) -> Status {
-        self.string_access(Call::GetString, vr, value_present)
-    }
-
-    pub fn set_string(&mut self, vr: Option<&[u32]>, value_present: bool) -> Status {
-        self.string_access(Call::SetString, vr, value_present)
     }
 }

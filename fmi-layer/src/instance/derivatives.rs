@@ -1,16 +1,17 @@
-//! Derivatives: `fmi2GetDirectionalDerivative` (refused while not provided),
-//! `fmi2SetRealInputDerivatives` (kept until the model exists, then handed to it) and
-//! `fmi2GetRealOutputDerivatives`.
+//! Derivatives, for both standards: directional (and FMI 3.0 adjoint) derivatives (refused
+//! while not provided), input derivatives (FMI 2.0 `fmi2SetRealInputDerivatives`: kept until
+//! the model exists, then handed to it) and output derivatives.
 
 use super::*;
 
-impl<M: Model> Instance<M> {
-    /// `fmi2GetDirectionalDerivative`.
-    pub fn get_directional_derivative(&mut self) -> Status {
-        self.run(Call::GetDirectionalDerivative, String::new, |_| {
+impl<M: Model, S: Standard> Instance<M, S> {
+    /// `GetDirectionalDerivative` (and FMI 3.0 `GetAdjointDerivative`); `capability` is the
+    /// attribute that would provide it.
+    pub(crate) fn directional_derivative(&mut self, call: S::Call, capability: &str) -> Status {
+        self.run(call, String::new, |_| {
             Self::require(
                 M::INFO.capabilities.provides_directional_derivative,
-                "providesDirectionalDerivative",
+                capability,
             )?;
             Err("not implemented by this FMU's model".into())
         })
@@ -84,14 +85,15 @@ impl<M: Model> Instance<M> {
     /// before any is applied. Before the model exists (instantiated, initializationMode) the
     /// derivatives are checked against a model built from the current values and kept until
     /// `fmi2ExitInitializationMode`; in stepComplete they go to the model.
-    pub fn set_real_input_derivatives(
+    pub(crate) fn input_derivatives(
         &mut self,
+        call: S::Call,
         vr: Option<&[u32]>,
         order: Option<&[i32]>,
         value: Option<&[f64]>,
     ) -> Status {
         self.run(
-            Call::SetRealInputDerivatives,
+            call,
             || {
                 format!(
                     "vr = {}, order = {}, value = {}",
@@ -153,14 +155,15 @@ impl<M: Model> Instance<M> {
     /// `fmi2GetRealOutputDerivatives`: the `order[i]`-th derivative of the Real output `vr[i]`
     /// at the current time, for the outputs whose derivatives the model knows. All are computed
     /// before any is written (a refused call leaves `value[]` as it was).
-    pub fn get_real_output_derivatives(
+    pub(crate) fn output_derivatives(
         &mut self,
+        call: S::Call,
         vr: Option<&[u32]>,
         order: Option<&[i32]>,
         value: Option<&mut [f64]>,
     ) -> Status {
         self.run(
-            Call::GetRealOutputDerivatives,
+            call,
             || {
                 format!(
                     "vr = {}, order = {}",

@@ -1,11 +1,14 @@
-//! `Instance<M>`: one FMU instance of a model `M`, with the whole FMI 2.0 Co-Simulation and
-//! Model Exchange behaviour in safe Rust. The C shell (`shell.rs`) only converts arguments and
-//! calls in here.
+//! `Instance<M, S>`: one FMU instance of a model `M` under the standard `S` (FMI 2.0 or 3.0),
+//! with everything that is the same in both standards written once, in safe Rust: the state
+//! check and logging around every function (`run`), value access and range checks, FMU states,
+//! stepping, the Model Exchange bodies. Each standard adds its functions, named after its C
+//! functions, in its own folder (`fmi2/functions.rs`, `fmi3/functions.rs`); the C shells only
+//! convert arguments and call those.
 //!
-//! Every public method is one FMI function. It logs the call (category `logCalls`), checks the
-//! state machine ([`state::TABLE`]), validates every argument before it changes anything, and
-//! reports a refusal as `fmi2Error` with a message that names the function, the variable (name
-//! and value reference), the value and what is allowed. A refused call changes nothing.
+//! Every function logs the call (category `logCalls`), checks the standard's state machine
+//! ([`Standard::refusal`]), validates every argument before it changes anything, and reports a
+//! refusal as an error status with a message that names the function, the variable (name and
+//! value reference), the value and what is allowed. A refused call changes nothing.
 
 mod co_simulation;
 mod derivatives;
@@ -19,22 +22,17 @@ use std::hash::{BuildHasher, RandomState};
 
 use model_description::{Causality, Initial, VarDef, VarType, Variability};
 
-use super::state::{Call, State};
 use crate::interface::Interface;
-use crate::logging::{LogCategory, LogSink, Logger};
+use crate::logging::{LogCategory, Logger};
 use crate::model::{Model, Value, Values};
 use crate::serialize;
-use crate::snapshot::{InputDerivative, Pending};
+use crate::snapshot::{InputDerivative, MachineState, Pending};
+use crate::standard::{Phase, Standard};
 use crate::status::{Done, Outcome, Status};
 use crate::variables::{self, list};
 
-/// The FMU state of an FMI 2.0 instance.
-pub(crate) type Snapshot<M> = crate::snapshot::Snapshot<M, State>;
-
-/// `fmi2Type` value of Co-Simulation.
-pub const FMI2_CO_SIMULATION: u32 = 1;
-/// `fmi2Type` value of Model Exchange.
-pub const FMI2_MODEL_EXCHANGE: u32 = 0;
+/// The FMU state of an instance of standard `S`.
+pub(crate) type Snapshot<M, S> = crate::snapshot::Snapshot<M, <S as Standard>::State>;
 
 /// How far `currentCommunicationPoint` may lie from the instance's time, relative to
 /// `1 + |time|`: round-off of a master that sums its steps, not a different point in time.
@@ -47,38 +45,9 @@ pub const TIME_TOLERANCE: f64 = 1e-12;
 /// passed by mistake, is not taken for one of this instance's states.
 pub type FmuStateHandle = usize;
 
-/// `fmi2StatusKind`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum StatusKind {
-    DoStepStatus,
-    PendingStatus,
-    LastSuccessfulTime,
-    Terminated,
-}
-
-impl StatusKind {
-    pub fn from_raw(kind: u32) -> Option<StatusKind> {
-        match kind {
-            0 => Some(StatusKind::DoStepStatus),
-            1 => Some(StatusKind::PendingStatus),
-            2 => Some(StatusKind::LastSuccessfulTime),
-            3 => Some(StatusKind::Terminated),
-            _ => None,
-        }
-    }
-    fn name(self) -> &'static str {
-        match self {
-            StatusKind::DoStepStatus => "fmi2DoStepStatus",
-            StatusKind::PendingStatus => "fmi2PendingStatus",
-            StatusKind::LastSuccessfulTime => "fmi2LastSuccessfulTime",
-            StatusKind::Terminated => "fmi2Terminated",
-        }
-    }
-}
-
 /// What a read needs to be current (the argument of `Instance::refresh`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Need {
+pub(crate) enum Need {
     /// The model has every input that was set.
     ModelInputs,
     /// And the outputs and locals in the values are those of the model's current state.
@@ -94,7 +63,8 @@ struct Probe<M> {
     model: M,
 }
 
-/// `fmi2EventInfo`, as `fmi2NewDiscreteStates` returns it.
+/// The result of an event iteration (`fmi2EventInfo` of `fmi2NewDiscreteStates`; the
+/// outputs of `fmi3UpdateDiscreteStates`, where the first flag is `discreteStatesNeedUpdate`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EventInfo {
     pub new_discrete_states_needed: bool,
@@ -105,18 +75,30 @@ pub struct EventInfo {
     pub next_event_time: f64,
 }
 
+/// How a Co-Simulation master drives the steps (FMI 3.0 `fmi3InstantiateCoSimulation`; FMI 2.0
+/// has neither: both false).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepOptions {
+    /// The master enters Event Mode when a step ends with `eventHandlingNeeded`.
+    pub event_mode_used: bool,
+    /// A step may end early, at the first model event in it.
+    pub early_return_allowed: bool,
+}
+
 /// One FMU instance.
-pub struct Instance<M: Model> {
-    logger: Logger,
+pub struct Instance<M: Model, S: Standard> {
+    pub(crate) logger: Logger,
     /// The interface the instance was created for (`fmuType`); it never changes.
-    interface: Interface,
-    now: Snapshot<M>,
+    pub(crate) interface: Interface,
+    /// Co-Simulation: event mode and early return (fixed at instantiation).
+    pub(crate) options: StepOptions,
+    pub(crate) now: Snapshot<M, S>,
     /// Before the model exists (instantiated, initializationMode): the calculated values and
     /// the model for the current parameter and input values (see `probe`; `None` = not built
     /// since the last change).
     probe: Option<Probe<M>>,
     /// FMU states handed out by `fmi2GetFMUstate` / `fmi2DeSerializeFMUstate`.
-    saved: HashMap<FmuStateHandle, Snapshot<M>>,
+    saved: HashMap<FmuStateHandle, Snapshot<M, S>>,
     /// Random per instance: handle `k` is `salt + k * odd constant` (never 0, never repeated).
     handle_salt: u64,
     handles_issued: u64,
@@ -140,69 +122,29 @@ fn same_lengths(vr: usize, others: &[(&str, usize)]) -> Result<(), String> {
     Err(format!("vr[] has {vr} elements, {}", rest.join(", ")))
 }
 
-impl<M: Model> Instance<M> {
-    /// `fmi2Instantiate`. Refuses (`None`, with a logged message) a NULL instance name, an
-    /// unknown `fmuType`, Model Exchange for a model without it (`INFO.model_exchange` is
-    /// `None`), and a GUID other than `M::GUID`.
-    pub fn instantiate(
-        instance_name: Option<&str>,
-        fmu_type: u32,
-        guid: Option<&str>,
-        sink: Option<Box<dyn LogSink>>,
-        logging_on: bool,
-    ) -> Option<Instance<M>> {
-        let name = instance_name.unwrap_or("");
-        let logger = Logger::new(sink, name, M::INFO.log_categories, logging_on);
-        logger.log(Status::Ok, LogCategory::Calls, || {
-            format!("fmi2Instantiate(fmuType = {fmu_type}, fmuGUID = {guid:?}, loggingOn = {logging_on})")
-        });
-        let has_me = M::INFO.model_exchange.is_some();
-        let interface =
-            Interface::from_fmu_type(fmu_type).filter(|i| *i == Interface::CoSimulation || has_me);
-        let refusal = if instance_name.is_none() {
-            Some("instanceName is NULL".to_string())
-        } else if interface.is_none() {
-            Some(if has_me {
-                format!(
-                    "fmuType = {fmu_type}: {} implements FMI 2.0 Model Exchange (fmuType = {FMI2_MODEL_EXCHANGE}) and Co-Simulation (fmuType = {FMI2_CO_SIMULATION})",
-                    M::INFO.model_identifier
-                )
-            } else {
-                format!(
-                    "fmuType = {fmu_type}: {} implements FMI 2.0 Co-Simulation (fmuType = {FMI2_CO_SIMULATION}) only",
-                    M::INFO.model_identifier
-                )
-            })
-        } else {
-            match guid {
-                None => Some("fmuGUID is NULL".to_string()),
-                Some(g) if g != M::GUID => Some(format!(
-                    "fmuGUID \"{g}\" does not match this FMU's GUID \"{}\" (the modelDescription.xml belongs to another build)",
-                    M::GUID
-                )),
-                Some(_) => None,
-            }
-        };
-        if let Some(why) = refusal {
-            logger.log(Status::Error, LogCategory::StatusError, || {
-                format!("fmi2Instantiate: {why}; no instance created")
-            });
-            return None;
-        }
-        let interface = interface.expect("checked above");
-        Some(Instance {
+impl<M: Model, S: Standard> Instance<M, S> {
+    /// A new instance for `interface`, in the state after instantiation; `logger` was made
+    /// (and the instantiation call logged) by the standard's instantiate function, which
+    /// checked its arguments.
+    pub(crate) fn new(
+        logger: Logger,
+        interface: Interface,
+        options: StepOptions,
+    ) -> Instance<M, S> {
+        Instance {
             logger,
             interface,
-            now: Snapshot::instantiated(interface),
+            options,
+            now: Snapshot::<M, S>::instantiated(interface),
             probe: None,
             saved: HashMap::new(),
             handle_salt: RandomState::new().hash_one(M::GUID),
             handles_issued: 0,
-        })
+        }
     }
 
     /// The current state of the state machine.
-    pub fn state(&self) -> State {
+    pub fn state(&self) -> S::State {
         self.now.state
     }
 
@@ -232,37 +174,18 @@ impl<M: Model> Instance<M> {
     /// call is traced (`logCalls`), refused with a message if the table does not allow it in
     /// the current state, and the body's refusal (`Err`) or discard is logged with the
     /// function's name before its status is returned.
-    fn run(
+    pub(crate) fn run(
         &mut self,
-        call: Call,
+        call: S::Call,
         args: impl FnOnce() -> String,
         body: impl FnOnce(&mut Self) -> Outcome,
     ) -> Status {
         self.logger.log(Status::Ok, LogCategory::Calls, || {
             format!("{call}({})", args())
         });
-        let state = self.now.state;
-        let interface = self.interface;
-        let allowed = call.allowed(interface);
-        if !allowed.contains(state) {
-            self.logger.log(Status::Error, LogCategory::StatusError, || {
-                let hint = if state == State::Fatal {
-                    "; after fmi2Fatal only fmi2FreeInstance is allowed"
-                } else {
-                    ""
-                };
-                if allowed.is_empty() {
-                    format!(
-                        "{call}: not allowed in state {state}: it is a function of {} and this instance was created for {interface} (fmuType = {}){hint}",
-                        call.interfaces(),
-                        interface.type_name()
-                    )
-                } else {
-                    format!(
-                        "{call}: not allowed in state {state} of a {interface} instance (allowed in: {allowed}){hint}"
-                    )
-                }
-            });
+        if let Some(why) = S::refusal(call, self.interface, self.now.state) {
+            self.logger
+                .log(Status::Error, LogCategory::StatusError, || why);
             return Status::Error;
         }
         match body(self) {
@@ -289,7 +212,7 @@ impl<M: Model> Instance<M> {
     /// the outputs and locals in `values` (`Need::Values`: what a get reads). Only a Model
     /// Exchange instance ever has something pending; the model and the values are unchanged
     /// if the model refuses.
-    fn refresh(&mut self, need: Need) -> Result<(), String> {
+    pub(crate) fn refresh(&mut self, need: Need) -> Result<(), String> {
         let due = match need {
             Need::ModelInputs => self.now.pending == Pending::Inputs,
             Need::Values => self.now.pending != Pending::Current,
@@ -327,11 +250,15 @@ impl<M: Model> Instance<M> {
     }
 
     /// After a panic caught by the shell: the instance may be inconsistent, so it becomes
-    /// unusable (`fmi2Fatal`; only `fmi2FreeInstance` is accepted from now on).
+    /// unusable (status and state fatal; only freeing it is accepted from now on).
     pub fn fatal(&mut self, call: &str, panic_message: &str) -> Status {
-        self.now.state = State::Fatal;
+        self.now.state = S::State::FATAL;
         self.logger.log(Status::Fatal, LogCategory::StatusError, || {
-            format!("{call}: internal error: {panic_message}; the instance is unusable (fmi2Fatal), only fmi2FreeInstance is allowed")
+            format!(
+                "{call}: internal error: {panic_message}; the instance is unusable ({}Fatal), only {} is allowed",
+                S::PREFIX,
+                S::FREE_INSTANCE
+            )
         });
         Status::Fatal
     }

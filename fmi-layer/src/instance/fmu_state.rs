@@ -1,10 +1,10 @@
-//! FMU states: `fmi2GetFMUstate`, `fmi2SetFMUstate`, `fmi2FreeFMUstate` (opaque handles into
-//! the instance's own table, never pointers) and their serialization (`serialize.rs`).
+//! FMU states, for both standards: get, set and free (opaque handles into the instance's own
+//! table, never pointers) and their serialization (`serialize.rs`).
 
 use super::*;
 
-impl<M: Model> Instance<M> {
-    pub(super) fn require(flag: bool, capability: &str) -> Result<(), String> {
+impl<M: Model, S: Standard> Instance<M, S> {
+    pub(crate) fn require(flag: bool, capability: &str) -> Result<(), String> {
         if flag {
             Ok(())
         } else {
@@ -12,7 +12,7 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    pub(super) fn known(&self, handle: FmuStateHandle) -> Result<&Snapshot<M>, String> {
+    pub(super) fn known(&self, handle: FmuStateHandle) -> Result<&Snapshot<M, S>, String> {
         if handle == 0 {
             return Err("FMUstate is NULL".into());
         }
@@ -26,7 +26,7 @@ impl<M: Model> Instance<M> {
     pub(super) fn store(
         &mut self,
         handle: &mut FmuStateHandle,
-        snapshot: Snapshot<M>,
+        snapshot: Snapshot<M, S>,
     ) -> Result<(), String> {
         if *handle != 0 {
             self.known(*handle)?;
@@ -46,30 +46,38 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2GetFMUstate`.
-    pub fn get_fmu_state(&mut self, state: Option<&mut FmuStateHandle>) -> Status {
-        self.run(Call::GetFmuState, String::new, |inst| {
+    /// `GetFMUState`.
+    pub(crate) fn save_state(
+        &mut self,
+        call: S::Call,
+        state: Option<&mut FmuStateHandle>,
+    ) -> Status {
+        self.run(call, String::new, |inst| {
             Self::require(
                 M::INFO.capabilities.can_get_and_set_fmu_state,
-                "canGetAndSetFMUstate",
+                S::CAN_GET_AND_SET_FMU_STATE,
             )?;
-            let handle =
-                state.ok_or("FMUstate is NULL (a pointer to an fmi2FMUstate is required)")?;
+            let handle = state.ok_or_else(|| {
+                format!(
+                    "FMUstate is NULL (a pointer to an {} is required)",
+                    S::FMU_STATE_TYPE
+                )
+            })?;
             let snapshot = inst.now.clone();
             inst.store(handle, snapshot)?;
             Ok(Done::Ok)
         })
     }
 
-    /// `fmi2SetFMUstate`: values, model, time, experiment and state machine as saved.
-    pub fn set_fmu_state(&mut self, state: FmuStateHandle) -> Status {
+    /// `SetFMUState`: values, model, time, experiment and state machine as saved.
+    pub(crate) fn restore_state(&mut self, call: S::Call, state: FmuStateHandle) -> Status {
         self.run(
-            Call::SetFmuState,
+            call,
             || format!("FMUstate = {state:#x}"),
             |inst| {
                 Self::require(
                     M::INFO.capabilities.can_get_and_set_fmu_state,
-                    "canGetAndSetFMUstate",
+                    S::CAN_GET_AND_SET_FMU_STATE,
                 )?;
                 inst.now = inst.known(state)?.clone();
                 inst.probe = None;
@@ -78,15 +86,23 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2FreeFMUstate` (`*FMUstate == NULL` is ignored).
-    pub fn free_fmu_state(&mut self, state: Option<&mut FmuStateHandle>) -> Status {
-        self.run(Call::FreeFmuState, String::new, |inst| {
+    /// `FreeFMUState` (`*FMUstate == NULL` is ignored).
+    pub(crate) fn free_state(
+        &mut self,
+        call: S::Call,
+        state: Option<&mut FmuStateHandle>,
+    ) -> Status {
+        self.run(call, String::new, |inst| {
             Self::require(
                 M::INFO.capabilities.can_get_and_set_fmu_state,
-                "canGetAndSetFMUstate",
+                S::CAN_GET_AND_SET_FMU_STATE,
             )?;
-            let handle =
-                state.ok_or("FMUstate is NULL (a pointer to an fmi2FMUstate is required)")?;
+            let handle = state.ok_or_else(|| {
+                format!(
+                    "FMUstate is NULL (a pointer to an {} is required)",
+                    S::FMU_STATE_TYPE
+                )
+            })?;
             if *handle != 0 {
                 inst.known(*handle)?;
                 inst.saved.remove(handle);
@@ -96,19 +112,20 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// `fmi2SerializedFMUstateSize`.
-    pub fn serialized_fmu_state_size(
+    /// `SerializedFMUStateSize`.
+    pub(crate) fn state_size(
         &mut self,
+        call: S::Call,
         state: FmuStateHandle,
         size: Option<&mut usize>,
     ) -> Status {
         self.run(
-            Call::SerializedFmuStateSize,
+            call,
             || format!("FMUstate = {state:#x}"),
             |inst| {
                 Self::require(
                     M::INFO.capabilities.can_serialize_fmu_state,
-                    "canSerializeFMUstate",
+                    S::CAN_SERIALIZE_FMU_STATE,
                 )?;
                 let size = size.ok_or("size is NULL")?;
                 *size = serialize::serialize(inst.known(state)?).len();
@@ -117,22 +134,30 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2SerializeFMUstate`: `out` must have exactly the size from
-    /// `fmi2SerializedFMUstateSize`.
-    pub fn serialize_fmu_state(&mut self, state: FmuStateHandle, out: Option<&mut [u8]>) -> Status {
+    /// `SerializeFMUState`: `out` must have exactly the size from `SerializedFMUStateSize`.
+    pub(crate) fn serialize_state(
+        &mut self,
+        call: S::Call,
+        state: FmuStateHandle,
+        out: Option<&mut [u8]>,
+    ) -> Status {
         let size = out.as_ref().map(|o| o.len());
         self.run(
-            Call::SerializeFmuState,
+            call,
             || format!("FMUstate = {state:#x}, size = {size:?}"),
             |inst| {
-                Self::require(M::INFO.capabilities.can_serialize_fmu_state, "canSerializeFMUstate")?;
+                Self::require(
+                    M::INFO.capabilities.can_serialize_fmu_state,
+                    S::CAN_SERIALIZE_FMU_STATE,
+                )?;
                 let bytes = serialize::serialize(inst.known(state)?);
                 let out = out.ok_or("serializedState[] is NULL")?;
                 if out.len() != bytes.len() {
                     return Err(format!(
-                        "size = {} but the serialized state has {} bytes (ask fmi2SerializedFMUstateSize)",
+                        "size = {} but the serialized state has {} bytes (ask {})",
                         out.len(),
-                        bytes.len()
+                        bytes.len(),
+                        S::SERIALIZED_FMU_STATE_SIZE
                     ));
                 }
                 out.copy_from_slice(&bytes);
@@ -141,31 +166,31 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// `fmi2DeSerializeFMUstate`: refuses truncated, corrupted and foreign buffers.
-    pub fn deserialize_fmu_state(
+    /// `DeserializeFMUState`: refuses truncated, corrupted and foreign buffers.
+    pub(crate) fn deserialize_state(
         &mut self,
+        call: S::Call,
         bytes: Option<&[u8]>,
         state: Option<&mut FmuStateHandle>,
     ) -> Status {
         self.run(
-            Call::DeSerializeFmuState,
+            call,
             || format!("size = {:?}", bytes.map(|b| b.len())),
             |inst| {
                 Self::require(
                     M::INFO.capabilities.can_serialize_fmu_state,
-                    "canSerializeFMUstate",
+                    S::CAN_SERIALIZE_FMU_STATE,
                 )?;
                 let bytes = bytes.ok_or("serializedState[] is NULL")?;
                 let handle =
-                    state.ok_or("FMUstate is NULL (a pointer to an fmi2FMUstate is required)")?;
-                let snapshot = serialize::deserialize::<M, State>(bytes)
+                    state.ok_or_else(|| format!("FMUstate is NULL (a pointer to an {} is required)", S::FMU_STATE_TYPE))?;
+                let snapshot = serialize::deserialize::<M, S::State>(bytes)
                     .map_err(|e| format!("serialized state refused: {e}"))?;
                 if snapshot.interface != inst.interface {
                     return Err(format!(
-                        "serialized state refused: it was taken from a {} instance, this instance was created for {} (fmuType = {})",
+                        "serialized state refused: it was taken from a {} instance, this instance was created for {}",
                         snapshot.interface,
-                        inst.interface,
-                        inst.interface.type_name()
+                        S::interface_name(inst.interface)
                     ));
                 }
                 inst.store(handle, snapshot)?;
