@@ -1110,6 +1110,7 @@ mod tests {
     use crate::test_models::{FallingMass, FORCE};
     use std::marker::PhantomData;
     use std::mem::{align_of, offset_of, size_of};
+    use std::sync::Mutex;
     use std::sync::OnceLock;
 
     /// Compiles only if `A` and `B` are the same type.
