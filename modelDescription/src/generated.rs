@@ -4,6 +4,15 @@
 use crate::VarDef;
 use std::fmt::Write as _;
 
+/// The FMI 3.0 texts [`generated_rs`] writes into `generated.rs`.
+#[derive(Clone, Copy, Debug)]
+pub struct Fmi3Texts<'a> {
+    /// The FMI 3.0 `modelDescription.xml` (`MODEL_DESCRIPTION_FMI3`).
+    pub model_description: &'a str,
+    /// Its instantiation token (`INSTANTIATION_TOKEN`).
+    pub instantiation_token: &'a str,
+}
+
 /// The value-reference constant of a structured name: dots and camel-case humps become
 /// underscores, everything upper case (`absorber.brakingForce` -> `ABSORBER_BRAKING_FORCE`,
 /// `rope.payoutSpeed` -> `ROPE_PAYOUT_SPEED`, `externalForce` -> `EXTERNAL_FORCE`).
@@ -53,13 +62,15 @@ fn doc_line(s: &str) -> String {
 }
 
 /// The text of `generated.rs`: `MODEL_DESCRIPTION`, `GUID`, `DOCUMENTATION_HTML`,
-/// `VARIABLES_MARKDOWN` and `mod vr` with one `u32` constant per variable.
+/// `VARIABLES_MARKDOWN`, `MODEL_DESCRIPTION_FMI3`, `INSTANTIATION_TOKEN` and `mod vr` with one
+/// `u32` constant per variable.
 pub fn generated_rs(
     vars: &[VarDef],
     model_description: &str,
     guid: &str,
     documentation_html: &str,
     variables_markdown: &str,
+    fmi3: &Fmi3Texts<'_>,
 ) -> String {
     let mut s = String::new();
     s.push_str(
@@ -86,6 +97,17 @@ pub fn generated_rs(
             "VARIABLES_MARKDOWN",
             "The variable table as Markdown (for the README).",
             variables_markdown,
+        ),
+        (
+            "MODEL_DESCRIPTION_FMI3",
+            "The complete FMI 3.0 `modelDescription.xml` of the FMU (from the same table).",
+            fmi3.model_description,
+        ),
+        (
+            "INSTANTIATION_TOKEN",
+            "The FMI 3.0 instantiation token (as in the FMI 3.0 `modelDescription.xml`): a v5 \
+             UUID of that XML's content.",
+            fmi3.instantiation_token,
         ),
     ];
     for (name, doc, value) in consts {
@@ -172,7 +194,8 @@ fn params_rs(vars: &[VarDef]) -> String {
 
 /// What a model crate's `build.rs` does with its table: validate the table and the
 /// documentation notes (panicking with every problem listed, naming `table_file`), then write
-/// `modelDescription.xml`, `generated.rs`, `index.html` and `variables.md` into `out_dir`.
+/// `modelDescription.xml`, `generated.rs`, `index.html`, `variables.md` and the FMI 3.0
+/// `fmi3/modelDescription.xml` into `out_dir`.
 pub fn write_build_outputs(
     out_dir: &std::path::Path,
     table_file: &str,
@@ -190,12 +213,25 @@ pub fn write_build_outputs(
     let xml = crate::model_description_xml(info, vars, &guid);
     let html = crate::documentation_html_with(info, vars, notes);
     let markdown = crate::variables_markdown(vars);
-    let rust = generated_rs(vars, &xml, &guid, &html, &markdown);
+    if let Err(e) = crate::check_fmi3_names(info, vars) {
+        panic!("\n\n{table_file}: the variable table does not fit FMI 3.0:\n{e}\n\n");
+    }
+    let token = crate::instantiation_token_of(info, vars);
+    let xml3 = crate::fmi3_model_description_xml(info, vars, &token);
+    let fmi3 = Fmi3Texts {
+        model_description: &xml3,
+        instantiation_token: &token,
+    };
+    let rust = generated_rs(vars, &xml, &guid, &html, &markdown, &fmi3);
+    let fmi3_dir = out_dir.join("fmi3");
+    std::fs::create_dir_all(&fmi3_dir)
+        .unwrap_or_else(|e| panic!("cannot create {}: {e}", fmi3_dir.display()));
     for (name, text) in [
         ("modelDescription.xml", &xml),
         ("generated.rs", &rust),
         ("index.html", &html),
         ("variables.md", &markdown),
+        ("fmi3/modelDescription.xml", &xml3),
     ] {
         let path = out_dir.join(name);
         std::fs::write(&path, text)

@@ -8,21 +8,32 @@
 //! - [`model_description_xml`] writes `modelDescription.xml` through the serde types of
 //!   [`schema`] (quick-xml), [`guid_of`] derives the GUID from that XML;
 //! - [`documentation_html`] and [`variables_markdown`] write the documentation;
+//! - [`fmi3_model_description_xml`] writes the FMI 3.0 `modelDescription.xml` from the same
+//!   table through the serde types of [`schema3`], [`instantiation_token_of`] derives its
+//!   instantiation token, and [`fmi3_layout`] says where the variables FMI 3.0 adds (the
+//!   independent variable and the event indicators) sit;
 //! - [`generated_rs`] writes the Rust items `build.rs` hands to the library.
 
 pub mod schema;
+pub mod schema3;
 
 mod docs;
 mod generated;
 mod validate;
 mod xml;
+mod xml3;
 
 pub use docs::{documentation_html, documentation_html_with, variables_markdown, DocNotes};
-pub use generated::{generated_rs, vr_const_name, write_build_outputs};
+pub use generated::{generated_rs, vr_const_name, write_build_outputs, Fmi3Texts};
 pub use validate::validate_table;
 pub use xml::{
     guid_of, is_initial_unknown, model_description, model_description_xml, parse_model_description,
     to_xml, GENERATION_TOOL,
+};
+pub use xml3::{
+    check_fmi3_names, event_indicator_name, fmi3_layout, fmi3_model_description,
+    fmi3_model_description_xml, fmi3_to_xml, instantiation_token_of, parse_fmi3_model_description,
+    Fmi3Layout, FMI3_TIME_DESCRIPTION,
 };
 
 /// The license texts every FMU of this workspace carries, as (path inside the FMU, text): the
@@ -498,3 +509,5 @@ pub struct Capabilities {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests3;

@@ -1,12 +1,12 @@
 //! Unit tests over a small table of their own (the real table is tested in
-//! `tests/tramcar_table.rs`).
+//! `tests/tramcar_table.rs`). The test table is shared with the FMI 3.0 tests (`tests3.rs`).
 
 use crate::schema::{TypeElement, XsDouble};
 use crate::Deps::{All, Of};
 use crate::*;
 use quick_xml::events::Event;
 
-const UNITS: &[UnitDef] = &[
+pub(crate) const UNITS: &[UnitDef] = &[
     UnitDef::new("kg", 1, 0, 0, 0, 0),
     UnitDef::new("m", 0, 1, 0, 0, 0),
     UnitDef::new("N", 1, 1, -2, 0, 0),
@@ -14,7 +14,7 @@ const UNITS: &[UnitDef] = &[
     UnitDef::new("deg", 0, 0, 0, 0, 1).with_factor(0.017453292519943295),
 ];
 
-const INFO: ModelInfo = ModelInfo {
+pub(crate) const INFO: ModelInfo = ModelInfo {
     model_name: "Spring",
     model_identifier: "Spring",
     description: "A mass on a spring, for the tests",
@@ -40,7 +40,7 @@ const INFO: ModelInfo = ModelInfo {
     model_exchange: None,
 };
 
-const VARS: &[VarDef] = &[
+pub(crate) const VARS: &[VarDef] = &[
     VarDef::real_parameter(
         0,
         "body.mass",
@@ -560,7 +560,11 @@ fn vr_const_names_follow_the_contract() {
 #[test]
 fn generated_rs_has_the_contract_items() {
     let text = xml();
-    let g = generated_rs(VARS, &text, "{g}", "<html>\"</html>", "| a |\n");
+    let fmi3 = Fmi3Texts {
+        model_description: "<fmi3/>",
+        instantiation_token: "{t}",
+    };
+    let g = generated_rs(VARS, &text, "{g}", "<html>\"</html>", "| a |\n", &fmi3);
     assert!(
         g.contains("pub const MODEL_DESCRIPTION: &str = \"<?xml version=\\\"1.0\\\""),
         "{g}"
@@ -572,6 +576,14 @@ fn generated_rs_has_the_contract_items() {
     );
     assert!(
         g.contains("pub const VARIABLES_MARKDOWN: &str = \"| a |\\n\";"),
+        "{g}"
+    );
+    assert!(
+        g.contains("pub const MODEL_DESCRIPTION_FMI3: &str = \"<fmi3/>\";"),
+        "{g}"
+    );
+    assert!(
+        g.contains("pub const INSTANTIATION_TOKEN: &str = \"{t}\";"),
         "{g}"
     );
     assert!(g.contains("pub mod vr {"), "{g}");

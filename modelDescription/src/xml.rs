@@ -64,7 +64,9 @@ fn dependency_indices(vars: &[VarDef], of: &str, deps: Deps) -> Option<Vec<u32>>
     }
 }
 
-fn base_unit(u: &UnitDef) -> BaseUnit {
+/// The `BaseUnit` of a unit (zero exponents and a factor of 1 left out); shared with the FMI 3.0
+/// writer, whose `BaseUnit` is the same element.
+pub(crate) fn base_unit(u: &UnitDef) -> BaseUnit {
     let nz = |e: i32| (e != 0).then_some(e);
     BaseUnit {
         kg: nz(u.kg),
