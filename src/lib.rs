@@ -24,3 +24,4 @@ pub mod generated {
 }
 
 fmi_layer::export_fmi2!(crate::model::TramcarBrake);
+fmi_layer::export_fmi3!(crate::model::TramcarBrake);

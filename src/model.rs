@@ -119,6 +119,7 @@ impl Model for TramcarBrake {
     const INFO: ModelInfo = MODEL_INFO;
     const VARIABLES: &'static [VarDef] = VARIABLES;
     const GUID: &'static str = GUID;
+    const INSTANTIATION_TOKEN: &'static str = crate::generated::INSTANTIATION_TOKEN;
 
     fn initialize(
         values: &mut Values,
@@ -165,6 +166,32 @@ impl Model for TramcarBrake {
         self.force_slope = 0.0;
         write_run(values, &self.run);
         Ok(())
+    }
+
+    /// Early return (FMI 3.0): the step ends at the run's first milestone in it (impact,
+    /// arrest, rope break, rope run out), see `Arrest::advance_to_milestone`.
+    fn do_step_to_event(
+        &mut self,
+        values: &mut Values,
+        t_end: f64,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<Option<f64>, ModelError> {
+        let force = values.real(vr::EXTERNAL_FORCE);
+        let t = t_end - self.start_time;
+        let mut next = self.run.clone();
+        let input = next.input();
+        let unchanged = force.to_bits() == input.value.to_bits()
+            && self.force_slope == 0.0
+            && input.slope == 0.0;
+        if !unchanged {
+            next.set_input(force, self.force_slope, event)
+                .map_err(model_error)?;
+        }
+        let reached = next.advance_to_milestone(t, event).map_err(model_error)?;
+        self.run = next;
+        self.force_slope = 0.0;
+        write_run(values, &self.run);
+        Ok(reached.map(|t_rel| self.start_time + t_rel))
     }
 
     fn set_input_derivative(&mut self, v: u32, order: i32, value: f64) -> Result<(), ModelError> {

@@ -14,6 +14,7 @@
 
 pub mod ffi;
 pub mod fmi2;
+pub mod fmi3;
 pub mod instance;
 pub mod interface;
 pub mod logging;

@@ -83,8 +83,10 @@ pub trait Model: Clone + Send + 'static {
     const INFO: ModelInfo;
     /// The variable table; entry `i` has value reference `i`.
     const VARIABLES: &'static [VarDef];
-    /// The GUID derived from the generated modelDescription.xml.
+    /// The GUID derived from the generated FMI 2.0 modelDescription.xml.
     const GUID: &'static str;
+    /// The FMI 3.0 instantiation token, derived the same way from the FMI 3.0 XML.
+    const INSTANTIATION_TOKEN: &'static str;
 
     /// Build the model at `start_time` from the parameter and input values in `values`
     /// (integrator tolerance `tolerance`, None for the model's default), validating every

@@ -164,6 +164,7 @@ impl Model for FallingMass {
     const INFO: ModelInfo = INFO;
     const VARIABLES: &'static [VarDef] = VARIABLES;
     const GUID: &'static str = "{00000000-test-falling-mass}";
+    const INSTANTIATION_TOKEN: &'static str = "{00000000-token-falling-mass}";
 
     fn initialize(
         values: &mut Values,
@@ -381,6 +382,7 @@ impl Model for Rigid {
     const INFO: ModelInfo = RIGID_INFO;
     const VARIABLES: &'static [VarDef] = VARIABLES;
     const GUID: &'static str = "{00000000-test-rigid-mass}";
+    const INSTANTIATION_TOKEN: &'static str = "{00000000-token-rigid-mass}";
 
     fn initialize(
         values: &mut Values,
@@ -473,6 +475,7 @@ impl Model for MeBall {
     const INFO: ModelInfo = ME_INFO;
     const VARIABLES: &'static [VarDef] = ME_VARIABLES;
     const GUID: &'static str = "{00000000-test-me-ball}";
+    const INSTANTIATION_TOKEN: &'static str = "{00000000-token-me-ball}";
 
     fn initialize(
         values: &mut Values,

@@ -129,6 +129,11 @@ pub fn check_boolean(_: &VarDef, b: i32) -> Result<Value, String> {
     Ok(Value::Boolean(b != 0))
 }
 
+/// A Boolean from FMI 3.0 (`fmi3Boolean` is C `bool`).
+pub fn check_bool(_: &VarDef, b: bool) -> Result<Value, String> {
+    Ok(Value::Boolean(b))
+}
+
 /// A list of values for a log line, cut after 16 elements.
 pub fn list<T: std::fmt::Debug>(xs: &[T]) -> String {
     const MAX: usize = 16;

@@ -140,7 +140,13 @@ fn run(o: &Options) -> Result<(), String> {
     let reference = scenario::run_default(&so, &out, false)?;
     let extra = crosscheck::files(&reference.trajectory)?;
     let fmu = out.join(format!("{}.fmu", MODEL_INFO.model_identifier));
-    package::write_fmu(&fmu, &binaries, &extra)?;
+    package::write_fmu(package::Fmi::V2, &fmu, &binaries, &extra)?;
+    // The FMI 3.0 FMU: the same binaries (they export both standards' functions), the FMI 3.0
+    // modelDescription.xml, the platform tuples as folders, the same reference files.
+    let fmu3 = out
+        .join("fmi3")
+        .join(format!("{}.fmu", MODEL_INFO.model_identifier));
+    package::write_fmu(package::Fmi::V3, &fmu3, &binaries, &extra)?;
     let xml_path = out.join("modelDescription.xml");
     std::fs::write(&xml_path, generated::MODEL_DESCRIPTION)
         .map_err(|e| format!("cannot write {}: {e}", xml_path.display()))?;
@@ -150,6 +156,11 @@ fn run(o: &Options) -> Result<(), String> {
         fmu.display(),
         generated::GUID,
         folders.join(", ")
+    );
+    println!(
+        "wrote {} (FMI 3.0, instantiationToken {})",
+        fmu3.display(),
+        generated::INSTANTIATION_TOKEN
     );
     println!("wrote {}", xml_path.display());
     for (name, contents) in &extra {
@@ -165,7 +176,9 @@ fn run(o: &Options) -> Result<(), String> {
 
     if !o.no_run {
         let unpacked = out.join(MODEL_INFO.model_identifier);
-        package::unpack_and_check(&fmu, &unpacked, &o.platforms, &extra)?;
+        package::unpack_and_check(package::Fmi::V2, &fmu, &unpacked, &o.platforms, &extra)?;
+        let unpacked3 = out.join("fmi3").join(MODEL_INFO.model_identifier);
+        package::unpack_and_check(package::Fmi::V3, &fmu3, &unpacked3, &o.platforms, &extra)?;
         let binary = unpacked.join(Platform::Linux64.entry(id));
         let result = scenario::run_default(&binary, &unpacked, o.log)?;
         if result.trajectory != reference.trajectory {

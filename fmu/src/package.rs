@@ -9,6 +9,31 @@ use tramcar_brake::variables::MODEL_INFO;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipArchive, ZipWriter};
 
+/// The version of the standard an FMU is written for: the same binary (it exports the
+/// functions of both), its own modelDescription.xml and binary folders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fmi {
+    V2,
+    V3,
+}
+
+impl Fmi {
+    fn model_description(self) -> &'static str {
+        match self {
+            Fmi::V2 => generated::MODEL_DESCRIPTION,
+            Fmi::V3 => generated::MODEL_DESCRIPTION_FMI3,
+        }
+    }
+
+    /// The paths of a platform's binary inside the FMU.
+    pub fn entries(self, p: Platform, id: &str) -> Vec<String> {
+        match self {
+            Fmi::V2 => vec![p.entry(id)],
+            Fmi::V3 => p.fmi3_entries(id),
+        }
+    }
+}
+
 /// The folder of the FMU that holds the cross-check files.
 pub const EXTRA: &str = "extra";
 
@@ -24,6 +49,7 @@ fn documentation(platforms: &[Platform]) -> Result<String, String> {
 /// The archive's entries: (path in the FMU, contents, unix permissions); `libraries` are the
 /// binaries (platform, contents), `extra` the files under `extra/` (name, contents).
 fn entries(
+    fmi: Fmi,
     libraries: Vec<(Platform, Vec<u8>)>,
     extra: &[(String, String)],
 ) -> Result<Vec<(String, Vec<u8>, u32)>, String> {
@@ -31,11 +57,13 @@ fn entries(
     let platforms: Vec<Platform> = libraries.iter().map(|(p, _)| *p).collect();
     let mut entries = vec![(
         "modelDescription.xml".to_string(),
-        generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
+        fmi.model_description().as_bytes().to_vec(),
         0o644,
     )];
     for (p, library) in libraries {
-        entries.push((p.entry(id), library, 0o755));
+        for entry in fmi.entries(p, id) {
+            entries.push((entry, library.clone(), 0o755));
+        }
     }
     entries.push((
         "documentation/index.html".to_string(),
@@ -58,12 +86,13 @@ fn entries(
 /// Writes the FMU at `fmu` with the shared libraries `libraries` (platform, path) and the
 /// files `extra` (name, contents) under `extra/`.
 pub fn write_fmu(
+    fmi: Fmi,
     fmu: &Path,
     libraries: &[(Platform, PathBuf)],
     extra: &[(String, String)],
 ) -> Result<(), String> {
     let binaries = fmu_platforms::read_binaries(libraries, generated::GUID, "src/variables.rs")?;
-    let entries = entries(binaries, extra)?;
+    let entries = entries(fmi, binaries, extra)?;
     if let Some(dir) = fmu.parent() {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
@@ -101,6 +130,7 @@ fn safe_relative(name: &str) -> Option<PathBuf> {
 /// this packager writes, byte for byte (the binaries of `platforms`, `extra` as given to
 /// [`write_fmu`]).
 pub fn unpack_and_check(
+    fmi: Fmi,
     fmu: &Path,
     dir: &Path,
     platforms: &[Platform],
@@ -136,10 +166,12 @@ pub fn unpack_and_check(
     let html = documentation(platforms)?;
     let mut expected = vec![(
         "modelDescription.xml".to_string(),
-        Some(generated::MODEL_DESCRIPTION.as_bytes()),
+        Some(fmi.model_description().as_bytes()),
     )];
-    for p in platforms {
-        expected.push((p.entry(id), None));
+    for &p in platforms {
+        for entry in fmi.entries(p, id) {
+            expected.push((entry, None));
+        }
     }
     expected.push((
         "documentation/index.html".to_string(),
@@ -197,24 +229,24 @@ mod tests {
         std::fs::write(&lib, b"not a library of ours").unwrap();
         let extra = vec![("T_ref.csv".to_string(), "\"time\"\n0.0\n".to_string())];
         let linux = [(Platform::Linux64, lib.clone())];
-        let e = write_fmu(&fmu, &linux, &extra).unwrap_err();
+        let e = write_fmu(Fmi::V2, &fmu, &linux, &extra).unwrap_err();
         assert!(e.contains("different src/variables.rs"), "{e}");
         assert!(!fmu.exists());
 
         let body = [b"\x7fELF..." as &[u8], generated::GUID.as_bytes(), b"..."].concat();
         std::fs::write(&lib, &body).unwrap();
-        write_fmu(&fmu, &linux, &extra).unwrap();
+        write_fmu(Fmi::V2, &fmu, &linux, &extra).unwrap();
         let out = dir.join("unpacked");
-        unpack_and_check(&fmu, &out, &[Platform::Linux64], &extra).unwrap();
+        unpack_and_check(Fmi::V2, &fmu, &out, &[Platform::Linux64], &extra).unwrap();
         assert_eq!(
             std::fs::read_to_string(out.join("extra/T_ref.csv")).unwrap(),
             extra[0].1
         );
         // other extra files than written: refused
         let other = vec![("T_ref.csv".to_string(), "\"time\"\n1.0\n".to_string())];
-        let e = unpack_and_check(&fmu, &out, &[Platform::Linux64], &other).unwrap_err();
+        let e = unpack_and_check(Fmi::V2, &fmu, &out, &[Platform::Linux64], &other).unwrap_err();
         assert!(e.contains("extra/T_ref.csv"), "{e}");
-        assert!(unpack_and_check(&fmu, &out, &[Platform::Linux64], &[]).is_err());
+        assert!(unpack_and_check(Fmi::V2, &fmu, &out, &[Platform::Linux64], &[]).is_err());
         let so = out.join(Platform::Linux64.entry(MODEL_INFO.model_identifier));
         assert_eq!(std::fs::read(so).unwrap(), body);
         assert_eq!(

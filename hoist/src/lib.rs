@@ -22,3 +22,4 @@ pub mod generated {
 }
 
 fmi_layer::export_fmi2!(crate::model::HoistWinch);
+fmi_layer::export_fmi3!(crate::model::HoistWinch);

@@ -64,6 +64,7 @@ impl Model for HoistWinch {
     const INFO: ModelInfo = MODEL_INFO;
     const VARIABLES: &'static [VarDef] = VARIABLES;
     const GUID: &'static str = GUID;
+    const INSTANTIATION_TOKEN: &'static str = crate::generated::INSTANTIATION_TOKEN;
 
     /// The tolerance is not used: the hoist integrates with fixed RK4 sub-steps.
     fn initialize(

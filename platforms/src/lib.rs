@@ -72,6 +72,24 @@ impl Platform {
         }
     }
 
+    /// The folders under `binaries/` of an FMI 3.0 FMU (its platform tuples; the universal
+    /// macOS library goes into both Apple folders).
+    pub fn fmi3_folders(self) -> &'static [&'static str] {
+        match self {
+            Linux64 => &["x86_64-linux"],
+            Win64 => &["x86_64-windows"],
+            Darwin64 => &["x86_64-darwin", "aarch64-darwin"],
+        }
+    }
+
+    /// The binary's paths inside an FMI 3.0 FMU.
+    pub fn fmi3_entries(self, model_identifier: &str) -> Vec<String> {
+        self.fmi3_folders()
+            .iter()
+            .map(|f| format!("binaries/{f}/{model_identifier}.{}", self.extension()))
+            .collect()
+    }
+
     /// The file extension of the shared library.
     pub fn extension(self) -> &'static str {
         match self {

@@ -357,27 +357,59 @@ impl Arrest {
         t: f64,
         event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), SimError> {
+        self.advance(t, false, event).map(|_| ())
+    }
+
+    /// As [`Arrest::advance_to`], but the run stops at its first milestone after the current
+    /// time and before `t` (the impact at the door, the first stop = arrest, a rope break, the
+    /// rope running out): `Some(t_milestone)`, with the run at that time. Going on from there
+    /// gives the same run as not stopping (the integrator restarts at every event anyway).
+    pub fn advance_to_milestone(
+        &mut self,
+        t: f64,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<Option<f64>, SimError> {
+        self.advance(t, true, event)
+    }
+
+    fn advance(
+        &mut self,
+        t: f64,
+        stop_at_milestones: bool,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<Option<f64>, SimError> {
         if !(t.is_finite() && t >= self.t) {
             return Err(SimError::BadTime { t, now: self.t });
         }
         // Inside the pending piece nothing is integrated or committed: no copy needed.
         if self.pending && t < self.seg.t1 {
             self.t = t;
-            return Ok(());
+            return Ok(None);
         }
         let saved = self.clone();
-        let r = self.advance_inner(t, event);
+        let r = self.advance_inner(t, stop_at_milestones, event);
         if r.is_err() {
             *self = saved;
         }
         r
     }
 
+    /// The milestones reached so far: (impact, arrest, rope broken, rope run out).
+    fn milestones(&self) -> (bool, bool, bool, bool) {
+        (
+            self.mode.phase == Phase::Braking,
+            self.rec.arrest_time > 0.0,
+            self.mode.rope == Rope::Broken,
+            self.mode.exhausted,
+        )
+    }
+
     fn advance_inner(
         &mut self,
         t: f64,
+        stop_at_milestones: bool,
         event: &mut dyn FnMut(std::fmt::Arguments<'_>),
-    ) -> Result<(), SimError> {
+    ) -> Result<Option<f64>, SimError> {
         loop {
             if self.pending {
                 let seg = &self.seg;
@@ -398,11 +430,15 @@ impl Arrest {
                 if let Some(i) = ev {
                     let (kinds, _) = active_events(&self.mode, &self.params);
                     let mut y = y1;
+                    let before = self.milestones();
                     self.count_event(t1)?;
                     self.apply(kinds[i], t1, &mut y, event);
                     self.settle(t1, &mut y, event)?;
                     self.integ.restart(&frozen!(self), t1, y);
                     self.q_end = None;
+                    if stop_at_milestones && t1 < t && self.milestones() != before {
+                        return Ok(Some(t1));
+                    }
                 }
             } else {
                 if self.integ.t >= t {
@@ -436,6 +472,6 @@ impl Arrest {
             }
         }
         self.t = t;
-        Ok(())
+        Ok(None)
     }
 }

@@ -74,6 +74,7 @@ impl Model for BouncingBall {
     const INFO: ModelInfo = variables::MODEL_INFO;
     const VARIABLES: &'static [VarDef] = variables::VARIABLES;
     const GUID: &'static str = generated::GUID;
+    const INSTANTIATION_TOKEN: &'static str = generated::INSTANTIATION_TOKEN;
 
     fn initialize(
         values: &mut Values,

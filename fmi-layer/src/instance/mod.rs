@@ -11,6 +11,7 @@
 //! value reference), the value and what is allowed. A refused call changes nothing.
 
 mod co_simulation;
+pub(crate) use co_simulation::StepEnd;
 mod derivatives;
 mod fmu_state;
 mod lifecycle;

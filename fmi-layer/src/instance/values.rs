@@ -238,6 +238,19 @@ impl<M: Model, S: Standard> Instance<M, S> {
         vr: Option<&[u32]>,
         arrays_present: bool,
     ) -> Status {
+        self.absent_type_access(call, "String", vr, arrays_present)
+    }
+
+    /// Get and set of a type the model has no variables of (FMI 2.0 String; FMI 3.0 String,
+    /// Binary, Clock and the integer and float types other than Int32 and Float64): any value
+    /// reference is refused, `nvr = 0` is fine.
+    pub(crate) fn absent_type_access(
+        &mut self,
+        call: S::Call,
+        type_name: &str,
+        vr: Option<&[u32]>,
+        arrays_present: bool,
+    ) -> Status {
         self.run(
             call,
             || format!("vr = {}", vr.map_or("NULL".into(), list)),
@@ -250,11 +263,11 @@ impl<M: Model, S: Standard> Instance<M, S> {
                     None => Ok(Done::Ok),
                     Some(&r) => Err(match M::VARIABLES.get(r as usize) {
                         Some(def) => format!(
-                            "{} (vr {r}) is a {:?} variable, not a String; this FMU has no String variables",
+                            "{} (vr {r}) is a {:?} variable, not a {type_name}; this FMU has no {type_name} variables",
                             def.name, def.ty
                         ),
                         None => format!(
-                            "value reference {r} does not exist; this FMU has no String variables"
+                            "value reference {r} is not a {type_name} variable; this FMU has no {type_name} variables"
                         ),
                     }),
                 }
