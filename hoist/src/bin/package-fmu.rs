@@ -64,6 +64,13 @@ fn run() -> Result<(), String> {
         hoist_winch::generated::GUID,
         folders.join(", ")
     );
+    let fmu3 = target.join("fmu").join("fmi3").join("HoistWinch.fmu");
+    packaging::fmu::write_fmu3(&fmu3, &libraries)?;
+    println!(
+        "wrote {} (FMI 3.0, instantiationToken {})",
+        fmu3.display(),
+        hoist_winch::generated::INSTANTIATION_TOKEN
+    );
     Ok(())
 }
 

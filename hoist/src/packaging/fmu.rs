@@ -12,20 +12,34 @@ use hoist_winch::generated;
 use hoist_winch::variables::MODEL_INFO;
 
 /// The archive's entries for the shared libraries `libraries` (platform, contents).
-fn entries(libraries: Vec<(Platform, Vec<u8>)>) -> Result<Vec<Entry>, String> {
+/// `fmi3`: the FMI 3.0 FMU (its modelDescription and platform-tuple folders, the same binary).
+fn entries(libraries: Vec<(Platform, Vec<u8>)>, fmi3: bool) -> Result<Vec<Entry>, String> {
     let id = MODEL_INFO.model_identifier;
     let platforms: Vec<Platform> = libraries.iter().map(|(p, _)| *p).collect();
     let mut entries = vec![Entry {
         name: "modelDescription.xml".into(),
-        data: generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
+        data: if fmi3 {
+            generated::MODEL_DESCRIPTION_FMI3
+        } else {
+            generated::MODEL_DESCRIPTION
+        }
+        .as_bytes()
+        .to_vec(),
         mode: 0o644,
     }];
     for (p, data) in libraries {
-        entries.push(Entry {
-            name: p.entry(id),
-            data,
-            mode: 0o755,
-        });
+        let names = if fmi3 {
+            p.fmi3_entries(id)
+        } else {
+            vec![p.entry(id)]
+        };
+        for name in names {
+            entries.push(Entry {
+                name,
+                data: data.clone(),
+                mode: 0o755,
+            });
+        }
     }
     entries.push(Entry {
         name: "documentation/index.html".into(),
@@ -46,9 +60,18 @@ fn entries(libraries: Vec<(Platform, Vec<u8>)>) -> Result<Vec<Entry>, String> {
 /// Writes the FMU at `fmu` with the shared libraries `libraries` (platform, path), then reads
 /// it back and checks that it holds exactly these entries.
 pub fn write_fmu(fmu: &Path, libraries: &[(Platform, PathBuf)]) -> Result<(), String> {
+    write(fmu, libraries, false)
+}
+
+/// The FMI 3.0 HoistWinch.fmu (same binaries, FMI 3.0 modelDescription and folders).
+pub fn write_fmu3(fmu: &Path, libraries: &[(Platform, PathBuf)]) -> Result<(), String> {
+    write(fmu, libraries, true)
+}
+
+fn write(fmu: &Path, libraries: &[(Platform, PathBuf)], fmi3: bool) -> Result<(), String> {
     let binaries =
         fmu_platforms::read_binaries(libraries, generated::GUID, "hoist/src/variables.rs")?;
-    let expected = entries(binaries)?;
+    let expected = entries(binaries, fmi3)?;
     write_zip(fmu, &expected)?;
     let found = read_zip(fmu)?;
     let same = found.len() == expected.len()
