@@ -259,9 +259,9 @@ mod tests {
             .iter()
             .map(|p| (*p, lib.clone()))
             .collect();
-        write_fmu(&fmu, &all, &extra).unwrap();
-        assert!(unpack_and_check(&fmu, &out, &[Platform::Linux64], &extra).is_err());
-        unpack_and_check(&fmu, &out, &fmu_platforms::ALL, &extra).unwrap();
+        write_fmu(Fmi::V2, &fmu, &all, &extra).unwrap();
+        assert!(unpack_and_check(Fmi::V2, &fmu, &out, &[Platform::Linux64], &extra).is_err());
+        unpack_and_check(Fmi::V2, &fmu, &out, &fmu_platforms::ALL, &extra).unwrap();
         let id = MODEL_INFO.model_identifier;
         assert!(out.join(format!("binaries/win64/{id}.dll")).is_file());
         assert!(out.join(format!("binaries/darwin64/{id}.dylib")).is_file());

@@ -421,7 +421,7 @@ impl<M: Model> Instance<M> {
     /// `fmi2EnterEventMode`: from continuousTimeMode (or eventMode) to eventMode; the current
     /// time becomes the event instant (`fmi2SetTime` cannot go back before it).
     pub fn enter_event_mode(&mut self) -> Status {
-        self.to_event_mode(Call::EnterEventMode)
+        self.switch_to_event_mode(Call::EnterEventMode)
     }
 
     /// `fmi2NewDiscreteStates`: the event iteration at the current time (see
@@ -432,7 +432,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2EnterContinuousTimeMode`.
     pub fn enter_continuous_time_mode(&mut self) -> Status {
-        self.to_continuous_time_mode(Call::EnterContinuousTimeMode)
+        self.switch_to_continuous_time_mode(Call::EnterContinuousTimeMode)
     }
 
     /// `fmi2CompletedIntegratorStep`.

@@ -173,7 +173,7 @@ impl<M: Model> Instance<M> {
                 Err("the instance was created with eventModeUsed = false: Co-Simulation without Event Mode".into())
             });
         }
-        self.to_event_mode(Call::EnterEventMode)
+        self.switch_to_event_mode(Call::EnterEventMode)
     }
 
     /// `fmi3EnterStepMode`: Co-Simulation from Event Mode.
@@ -556,7 +556,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi3EnterContinuousTimeMode`.
     pub fn enter_continuous_time_mode(&mut self) -> Status {
-        self.to_continuous_time_mode(Call::EnterContinuousTimeMode)
+        self.switch_to_continuous_time_mode(Call::EnterContinuousTimeMode)
     }
 
     /// `fmi3CompletedIntegratorStep`.

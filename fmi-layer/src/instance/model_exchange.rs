@@ -79,7 +79,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
 
     /// `EnterEventMode`: to event mode; the current time becomes the event instant (the time
     /// cannot be set back before it).
-    pub(crate) fn to_event_mode(&mut self, call: S::Call) -> Status {
+    pub(crate) fn switch_to_event_mode(&mut self, call: S::Call) -> Status {
         self.run(call, String::new, |inst| {
             inst.now.state = S::State::EVENT_MODE;
             inst.now.event_time = inst.now.time;
@@ -137,7 +137,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
     }
 
     /// `EnterContinuousTimeMode`.
-    pub(crate) fn to_continuous_time_mode(&mut self, call: S::Call) -> Status {
+    pub(crate) fn switch_to_continuous_time_mode(&mut self, call: S::Call) -> Status {
         self.run(call, String::new, |inst| {
             inst.now.state = S::State::CONTINUOUS_TIME_MODE;
             Ok(Done::Ok)
