@@ -193,8 +193,14 @@ fn only_fmi2_functions_are_exported() {
         .lines()
         .filter_map(|l| l.split_whitespace().nth(2))
         .collect();
-    let foreign: Vec<&&str> = symbols.iter().filter(|s| !s.starts_with("fmi2")).collect();
-    assert!(foreign.is_empty(), "exported besides fmi2*: {foreign:?}");
+    let foreign: Vec<&&str> = symbols
+        .iter()
+        .filter(|s| !(s.starts_with("fmi2") || s.starts_with("fmi3")))
+        .collect();
+    assert!(
+        foreign.is_empty(),
+        "exported besides fmi2* and fmi3*: {foreign:?}"
+    );
     for f in [
         "fmi2Instantiate",
         "fmi2DoStep",
@@ -206,7 +212,12 @@ fn only_fmi2_functions_are_exported() {
     // the 34 functions of FMI 2.0 common + Co-Simulation, and the 10 of Model Exchange that
     // every FMU of the layer exports (HoistWinch refuses them: it declares no ModelExchange)
     assert!(symbols.contains(&"fmi2GetDerivatives"), "{symbols:?}");
-    assert_eq!(symbols.len(), 44, "{symbols:?}");
+    let fmi2 = symbols.iter().filter(|s| s.starts_with("fmi2")).count();
+    assert_eq!(fmi2, 44, "{symbols:?}");
+    // and the 75 of FMI 3.0 (the same binary is in the FMI 3.0 HoistWinch.fmu)
+    let fmi3 = symbols.iter().filter(|s| s.starts_with("fmi3")).count();
+    assert_eq!(fmi3, 75, "{symbols:?}");
+    assert!(symbols.contains(&"fmi3DoStep") && symbols.contains(&"fmi3InstantiateCoSimulation"));
 }
 
 #[test]
