@@ -266,9 +266,15 @@ impl<M: Model, S: Standard> Instance<M, S> {
                             "{} (vr {r}) is a {:?} variable, not a {type_name}; this FMU has no {type_name} variables",
                             def.name, def.ty
                         ),
-                        None => format!(
-                            "value reference {r} is not a {type_name} variable; this FMU has no {type_name} variables"
-                        ),
+                        None => match S::extras::<M>().of(r) {
+                            Some(extra) => format!(
+                                "{} (vr {r}) is a Real variable, not a {type_name}; this FMU has no {type_name} variables",
+                                Extras::name(extra)
+                            ),
+                            None => format!(
+                                "value reference {r} does not exist; this FMU has no {type_name} variables"
+                            ),
+                        },
                     }),
                 }
             },
