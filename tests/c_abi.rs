@@ -22,7 +22,6 @@ fn fmi2_functions() -> Vec<&'static str> {
         .collect()
 }
 
-#[test]
 /// The 75 functions of the FMI 3.0 headers (fmi3FunctionTypes.h), which the binary exports too.
 const FMI3_FUNCTIONS: [&str; 75] = [
     "fmi3ActivateModelPartition",
