@@ -66,6 +66,44 @@ fn dependency_indices(vars: &[VarDef], of: &str, deps: Deps) -> Option<Vec<u32>>
 
 /// The `BaseUnit` of a unit (zero exponents and a factor of 1 left out); shared with the FMI 3.0
 /// writer, whose `BaseUnit` is the same element.
+/// `UnitDefinitions` of the model (the same element in FMI 2.0 and 3.0); none without units.
+pub(crate) fn unit_definitions(info: &ModelInfo) -> Option<UnitDefinitions> {
+    (!info.units.is_empty()).then(|| UnitDefinitions {
+        units: info
+            .units
+            .iter()
+            .map(|u| Unit {
+                name: u.name.to_string(),
+                base_unit: Some(base_unit(u)),
+            })
+            .collect(),
+    })
+}
+
+/// `LogCategories` of the model (the same element in FMI 2.0 and 3.0).
+pub(crate) fn log_categories(info: &ModelInfo) -> Option<LogCategories> {
+    (!info.log_categories.is_empty()).then(|| LogCategories {
+        categories: info
+            .log_categories
+            .iter()
+            .map(|(category, description)| Category {
+                name: category.name().to_string(),
+                description: (!description.is_empty()).then(|| description.to_string()),
+            })
+            .collect(),
+    })
+}
+
+/// `DefaultExperiment` of the model (the same element in FMI 2.0 and 3.0).
+pub(crate) fn default_experiment(info: &ModelInfo) -> DefaultExperiment {
+    DefaultExperiment {
+        start_time: Some(XsDouble(info.default_start_time)),
+        stop_time: Some(XsDouble(info.default_stop_time)),
+        tolerance: Some(XsDouble(info.default_tolerance)),
+        step_size: Some(XsDouble(info.default_step_size)),
+    }
+}
+
 pub(crate) fn base_unit(u: &UnitDef) -> BaseUnit {
     let nz = |e: i32| (e != 0).then_some(e);
     BaseUnit {
@@ -193,32 +231,9 @@ pub fn model_description(info: &ModelInfo, vars: &[VarDef], guid: &str) -> FmiMo
             can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
             provides_directional_derivative: Some(caps.provides_directional_derivative),
         }),
-        unit_definitions: (!info.units.is_empty()).then(|| UnitDefinitions {
-            units: info
-                .units
-                .iter()
-                .map(|u| Unit {
-                    name: u.name.to_string(),
-                    base_unit: Some(base_unit(u)),
-                })
-                .collect(),
-        }),
-        log_categories: (!info.log_categories.is_empty()).then(|| LogCategories {
-            categories: info
-                .log_categories
-                .iter()
-                .map(|(category, description)| Category {
-                    name: category.name().to_string(),
-                    description: (!description.is_empty()).then(|| description.to_string()),
-                })
-                .collect(),
-        }),
-        default_experiment: Some(DefaultExperiment {
-            start_time: Some(XsDouble(info.default_start_time)),
-            stop_time: Some(XsDouble(info.default_stop_time)),
-            tolerance: Some(XsDouble(info.default_tolerance)),
-            step_size: Some(XsDouble(info.default_step_size)),
-        }),
+        unit_definitions: unit_definitions(info),
+        log_categories: log_categories(info),
+        default_experiment: Some(default_experiment(info)),
         model_variables: ModelVariables {
             variables: vars.iter().map(|v| scalar_variable(v, vars)).collect(),
         },

@@ -4,11 +4,12 @@
 //! indicators). The FMI 2.0 writer ([`crate::model_description_xml`]) is not touched by it.
 
 use crate::schema3::{
-    Boolean, Category, CoSimulation, DefaultExperiment, Float64, FmiModelDescription, Int32,
-    LogCategories, ModelExchange, ModelStructure, ModelVariables, Unit, UnitDefinitions, Unknown,
-    Variable, XsDouble,
+    Boolean, CoSimulation, Float64, FmiModelDescription, Int32, ModelExchange, ModelStructure,
+    ModelVariables, Unknown, Variable, XsDouble,
 };
-use crate::xml::{base_unit, is_initial_unknown, is_state};
+use crate::xml::{
+    default_experiment, is_initial_unknown, is_state, log_categories, unit_definitions,
+};
 use crate::{Causality, Deps, ModelInfo, VarDef, VarType, GENERATION_TOOL};
 use serde::Serialize;
 
@@ -320,32 +321,9 @@ pub fn fmi3_model_description(
             has_event_mode: Some(true),
             provides_evaluate_discrete_states: None,
         }),
-        unit_definitions: (!info.units.is_empty()).then(|| UnitDefinitions {
-            units: info
-                .units
-                .iter()
-                .map(|u| Unit {
-                    name: u.name.to_string(),
-                    base_unit: Some(base_unit(u)),
-                })
-                .collect(),
-        }),
-        log_categories: (!info.log_categories.is_empty()).then(|| LogCategories {
-            categories: info
-                .log_categories
-                .iter()
-                .map(|(category, description)| Category {
-                    name: category.name().to_string(),
-                    description: (!description.is_empty()).then(|| description.to_string()),
-                })
-                .collect(),
-        }),
-        default_experiment: Some(DefaultExperiment {
-            start_time: Some(XsDouble(info.default_start_time)),
-            stop_time: Some(XsDouble(info.default_stop_time)),
-            tolerance: Some(XsDouble(info.default_tolerance)),
-            step_size: Some(XsDouble(info.default_step_size)),
-        }),
+        unit_definitions: unit_definitions(info),
+        log_categories: log_categories(info),
+        default_experiment: Some(default_experiment(info)),
         model_variables: ModelVariables { variables },
         model_structure: ModelStructure {
             outputs,
