@@ -8,7 +8,7 @@ use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
 
-use crate::instance::Instance;
+use crate::instance::{FmuStateHandle, Instance};
 use crate::model::Model;
 use crate::standard::Standard;
 use crate::status::Status;
@@ -93,6 +93,32 @@ pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
         // SAFETY: as for `slice`, and the caller guarantees exclusive access for 'a.
         Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
     }
+}
+
+/// The list of category names of `SetDebugLogging` (`None` for the whole list if it is
+/// NULL while `n > 0`, `None` for a NULL element).
+///
+/// # Safety
+/// As for [`slice`], and every non-NULL element is a NUL-terminated string.
+pub unsafe fn c_str_list<'a>(
+    p: *const *const c_char,
+    n: usize,
+) -> Option<Vec<Option<Cow<'a, str>>>> {
+    // SAFETY: forwarded to the caller's guarantees.
+    let pointers = unsafe { slice(p, n) }?;
+    // SAFETY: each element is NULL or a NUL-terminated string (caller).
+    Some(pointers.iter().map(|&s| unsafe { c_str(s) }).collect())
+}
+
+/// An FMU state handle from an `fmi2FMUstate` / `fmi3FMUState` (never dereferenced: see
+/// [`FmuStateHandle`]).
+pub fn handle_of(state: *mut c_void) -> FmuStateHandle {
+    state.addr()
+}
+
+/// The `fmi2FMUstate` / `fmi3FMUState` that carries `handle`.
+pub fn state_of(handle: FmuStateHandle) -> *mut c_void {
+    std::ptr::without_provenance_mut(handle)
 }
 
 /// Run `f` on the instance behind `c` under `catch_unwind`; NULL `c` is an error.

@@ -16,7 +16,6 @@
 //!   `fmi-sys` (`const _: fmi2DoStepTYPE = Some(fmi2DoStep);` for every function, in the test
 //!   build of the crate that expands the macro; see [`sys`]).
 
-use std::borrow::Cow;
 use std::ffi::{CStr, CString};
 use std::panic::catch_unwind;
 
@@ -24,9 +23,9 @@ use std::panic::catch_unwind;
 pub use super::c_types as sys;
 
 use super::state::{Call, Fmi2};
-use super::{FmuStateHandle, Instance};
+use super::Instance;
 use crate::ffi;
-pub use crate::ffi::{c_str, c_text, slice, slice_mut, Component};
+pub use crate::ffi::{c_str, c_str_list, c_text, handle_of, slice, slice_mut, state_of, Component};
 use crate::instance::EventInfo;
 use crate::logging::LogSink;
 use crate::model::Model;
@@ -89,31 +88,6 @@ impl LogSink for CLogger {
             )
         }
     }
-}
-
-/// The list of category names of `fmi2SetDebugLogging` (`None` for the whole list if it is
-/// NULL while `n > 0`, `None` for a NULL element).
-///
-/// # Safety
-/// As for [`slice`], and every non-NULL element is a NUL-terminated string.
-pub unsafe fn c_str_list<'a>(
-    p: *const sys::fmi2String,
-    n: usize,
-) -> Option<Vec<Option<Cow<'a, str>>>> {
-    // SAFETY: forwarded to the caller's guarantees.
-    let pointers = unsafe { slice(p, n) }?;
-    // SAFETY: each element is NULL or a NUL-terminated string (caller).
-    Some(pointers.iter().map(|&s| unsafe { c_str(s) }).collect())
-}
-
-/// An FMU state handle from an `fmi2FMUstate` (never dereferenced: see [`FmuStateHandle`]).
-pub fn handle_of(state: sys::fmi2FMUstate) -> FmuStateHandle {
-    state.addr()
-}
-
-/// The `fmi2FMUstate` that carries `handle`.
-pub fn state_of(handle: FmuStateHandle) -> sys::fmi2FMUstate {
-    std::ptr::without_provenance_mut(handle)
 }
 
 /// `fmi2NewDiscreteStates`: the event iteration, its result written into `*info` (left alone

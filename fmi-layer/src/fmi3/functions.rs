@@ -17,7 +17,7 @@ use crate::logging::{LogCategory, LogSink, Logger};
 use crate::model::{Model, Value};
 use crate::standard::Standard;
 use crate::status::{Done, Status};
-use crate::variables::{self, list, Extra};
+use crate::variables::{self, Extra};
 
 /// An FMI 3.0 instance of the model `M`.
 pub type Instance<M> = crate::instance::Instance<M, Fmi3>;
@@ -619,10 +619,4 @@ impl<M: Model> Instance<M> {
             Ok(Done::Ok)
         })
     }
-}
-
-/// For log lines of arrays.
-#[allow(dead_code)]
-fn listed(vr: &[u32]) -> String {
-    list(vr)
 }

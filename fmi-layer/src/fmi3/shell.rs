@@ -7,14 +7,15 @@
 //! mode, the value types it has no variables of) are exported too, as the standard requires,
 //! and refuse with a logged message.
 
-use std::ffi::{c_void, CString};
+use std::ffi::CString;
 use std::panic::catch_unwind;
 
 pub use super::c_types as sys;
 use super::functions::{Dependency, StepResult};
 use super::state::{Call, Fmi3};
 use super::Instance;
-use crate::ffi::{self, c_str, c_text, slice, slice_mut, Component};
+use crate::ffi;
+pub use crate::ffi::{c_str, c_str_list, c_text, handle_of, slice, slice_mut, state_of, Component};
 use crate::instance::{EventInfo, StepOptions};
 use crate::interface::Interface;
 use crate::logging::LogSink;
@@ -399,16 +400,6 @@ pub unsafe fn get_variable_dependencies<M: Model>(
     status
 }
 
-/// An FMU state handle from an `fmi3FMUState` (never dereferenced).
-pub fn handle_of(state: sys::fmi3FMUState) -> crate::FmuStateHandle {
-    state.addr()
-}
-
-/// The `fmi3FMUState` that carries `handle`.
-pub fn state_of(handle: crate::FmuStateHandle) -> sys::fmi3FMUState {
-    std::ptr::without_provenance_mut(handle)
-}
-
 /// A handle behind an `fmi3FMUState*` as the instance sees it: `None` for a NULL pointer.
 ///
 /// # Safety
@@ -429,9 +420,6 @@ pub unsafe fn with_state_ptr<M: Model>(
     }
     status
 }
-
-/// `*mut c_void` for the macro.
-pub type Opaque = *mut c_void;
 
 /// Expand the FMI 3.0 C API (common, Co-Simulation, Model Exchange and the refusing Scheduled
 /// Execution functions) for a model type. Use once per cdylib, beside `export_fmi2!`:
