@@ -516,6 +516,21 @@ pub const fn instantiate_name(interface: Interface) -> &'static str {
     }
 }
 
+/// The variables FMI 3.0 adds to `M`'s table, computed once at compile time (every get and set
+/// looks them up).
+struct Layout<M>(std::marker::PhantomData<M>);
+
+impl<M: Model> Layout<M> {
+    const EXTRAS: Extras = {
+        let layout = model_description::fmi3_layout(&M::INFO, M::VARIABLES);
+        Extras {
+            time: Some(layout.time_vr),
+            first_event_indicator: layout.first_event_indicator_vr,
+            event_indicators: layout.event_indicators,
+        }
+    };
+}
+
 /// FMI 3.0 as the shared instance code sees it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Fmi3;
@@ -535,12 +550,7 @@ impl Standard for Fmi3 {
     const CAN_SERIALIZE_FMU_STATE: &'static str = "canSerializeFMUState";
 
     fn extras<M: Model>() -> Extras {
-        let layout = model_description::fmi3_layout(&M::INFO, M::VARIABLES);
-        Extras {
-            time: Some(layout.time_vr),
-            first_event_indicator: layout.first_event_indicator_vr,
-            event_indicators: layout.event_indicators,
-        }
+        Layout::<M>::EXTRAS
     }
 
     fn interface_name(interface: Interface) -> String {
