@@ -109,6 +109,46 @@ fn model_error(e: crate::physics::SimError) -> ModelError {
 }
 
 impl TramcarBrake {
+    /// A step to `t_end` (absolute time), stopping at the first milestone when
+    /// `stop_at_milestones`: the time it stopped at, if it did. A changed `externalForce` goes
+    /// to a copy of the run; the run is unchanged on error.
+    fn step(
+        &mut self,
+        values: &mut Values,
+        t_end: f64,
+        stop_at_milestones: bool,
+        event: &mut dyn FnMut(std::fmt::Arguments<'_>),
+    ) -> Result<Option<f64>, ModelError> {
+        let force = values.real(vr::EXTERNAL_FORCE);
+        let t = t_end - self.start_time;
+        let input = self.run.input();
+        let unchanged = force.to_bits() == input.value.to_bits()
+            && self.force_slope == 0.0
+            && input.slope == 0.0;
+        let advance = |run: &mut Arrest, event: &mut dyn FnMut(std::fmt::Arguments<'_>)| {
+            if stop_at_milestones {
+                run.advance_to_milestone(t, event)
+            } else {
+                run.advance_to(t, event).map(|()| None)
+            }
+        };
+        let reached = if unchanged {
+            // `advance_to` / `advance_to_milestone` leave the run unchanged when they fail.
+            advance(&mut self.run, event).map_err(model_error)?
+        } else {
+            let mut next = self.run.clone();
+            next.set_input(force, self.force_slope, event)
+                .map_err(model_error)?;
+            let reached = advance(&mut next, event).map_err(model_error)?;
+            self.run = next;
+            reached
+        };
+        // input derivatives hold for one communication step
+        self.force_slope = 0.0;
+        write_run(values, &self.run);
+        Ok(reached.map(|t_rel| self.start_time + t_rel))
+    }
+
     /// The physics run behind the FMU (for tests and the energy account).
     pub fn run(&self) -> &Arrest {
         &self.run
@@ -146,26 +186,7 @@ impl Model for TramcarBrake {
         t_end: f64,
         event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<(), ModelError> {
-        let force = values.real(vr::EXTERNAL_FORCE);
-        let t = t_end - self.start_time;
-        let input = self.run.input();
-        let unchanged = force.to_bits() == input.value.to_bits()
-            && self.force_slope == 0.0
-            && input.slope == 0.0;
-        if unchanged {
-            // `advance_to` leaves the run unchanged when it fails.
-            self.run.advance_to(t, event).map_err(model_error)?;
-        } else {
-            let mut next = self.run.clone();
-            next.set_input(force, self.force_slope, event)
-                .map_err(model_error)?;
-            next.advance_to(t, event).map_err(model_error)?;
-            self.run = next;
-        }
-        // input derivatives hold for one communication step
-        self.force_slope = 0.0;
-        write_run(values, &self.run);
-        Ok(())
+        self.step(values, t_end, false, event).map(|_| ())
     }
 
     /// Early return (FMI 3.0): the step ends at the run's first milestone in it (impact,
@@ -176,22 +197,7 @@ impl Model for TramcarBrake {
         t_end: f64,
         event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<Option<f64>, ModelError> {
-        let force = values.real(vr::EXTERNAL_FORCE);
-        let t = t_end - self.start_time;
-        let mut next = self.run.clone();
-        let input = next.input();
-        let unchanged = force.to_bits() == input.value.to_bits()
-            && self.force_slope == 0.0
-            && input.slope == 0.0;
-        if !unchanged {
-            next.set_input(force, self.force_slope, event)
-                .map_err(model_error)?;
-        }
-        let reached = next.advance_to_milestone(t, event).map_err(model_error)?;
-        self.run = next;
-        self.force_slope = 0.0;
-        write_run(values, &self.run);
-        Ok(reached.map(|t_rel| self.start_time + t_rel))
+        self.step(values, t_end, true, event)
     }
 
     fn set_input_derivative(&mut self, v: u32, order: i32, value: f64) -> Result<(), ModelError> {
