@@ -23,83 +23,12 @@ fn fmi2_functions() -> Vec<&'static str> {
 }
 
 /// The 75 functions of the FMI 3.0 headers (fmi3FunctionTypes.h), which the binary exports too.
-const FMI3_FUNCTIONS: [&str; 75] = [
-    "fmi3ActivateModelPartition",
-    "fmi3CompletedIntegratorStep",
-    "fmi3DeserializeFMUState",
-    "fmi3DoStep",
-    "fmi3EnterConfigurationMode",
-    "fmi3EnterContinuousTimeMode",
-    "fmi3EnterEventMode",
-    "fmi3EnterInitializationMode",
-    "fmi3EnterStepMode",
-    "fmi3EvaluateDiscreteStates",
-    "fmi3ExitConfigurationMode",
-    "fmi3ExitInitializationMode",
-    "fmi3FreeFMUState",
-    "fmi3FreeInstance",
-    "fmi3GetAdjointDerivative",
-    "fmi3GetBinary",
-    "fmi3GetBoolean",
-    "fmi3GetClock",
-    "fmi3GetContinuousStateDerivatives",
-    "fmi3GetContinuousStates",
-    "fmi3GetDirectionalDerivative",
-    "fmi3GetEventIndicators",
-    "fmi3GetFMUState",
-    "fmi3GetFloat32",
-    "fmi3GetFloat64",
-    "fmi3GetInt16",
-    "fmi3GetInt32",
-    "fmi3GetInt64",
-    "fmi3GetInt8",
-    "fmi3GetIntervalDecimal",
-    "fmi3GetIntervalFraction",
-    "fmi3GetNominalsOfContinuousStates",
-    "fmi3GetNumberOfContinuousStates",
-    "fmi3GetNumberOfEventIndicators",
-    "fmi3GetNumberOfVariableDependencies",
-    "fmi3GetOutputDerivatives",
-    "fmi3GetShiftDecimal",
-    "fmi3GetShiftFraction",
-    "fmi3GetString",
-    "fmi3GetUInt16",
-    "fmi3GetUInt32",
-    "fmi3GetUInt64",
-    "fmi3GetUInt8",
-    "fmi3GetVariableDependencies",
-    "fmi3GetVersion",
-    "fmi3InstantiateCoSimulation",
-    "fmi3InstantiateModelExchange",
-    "fmi3InstantiateScheduledExecution",
-    "fmi3Reset",
-    "fmi3SerializeFMUState",
-    "fmi3SerializedFMUStateSize",
-    "fmi3SetBinary",
-    "fmi3SetBoolean",
-    "fmi3SetClock",
-    "fmi3SetContinuousStates",
-    "fmi3SetDebugLogging",
-    "fmi3SetFMUState",
-    "fmi3SetFloat32",
-    "fmi3SetFloat64",
-    "fmi3SetInt16",
-    "fmi3SetInt32",
-    "fmi3SetInt64",
-    "fmi3SetInt8",
-    "fmi3SetIntervalDecimal",
-    "fmi3SetIntervalFraction",
-    "fmi3SetShiftDecimal",
-    "fmi3SetShiftFraction",
-    "fmi3SetString",
-    "fmi3SetTime",
-    "fmi3SetUInt16",
-    "fmi3SetUInt32",
-    "fmi3SetUInt64",
-    "fmi3SetUInt8",
-    "fmi3Terminate",
-    "fmi3UpdateDiscreteStates",
-];
+fn fmi3_functions() -> Vec<&'static str> {
+    include_str!("fmi3_functions.txt")
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .collect()
+}
 
 #[test]
 fn exports_exactly_the_fmi2_and_the_fmi3_functions() {
@@ -122,7 +51,9 @@ fn exports_exactly_the_fmi2_and_the_fmi3_functions() {
     names.sort();
     let mut expected: Vec<String> = fmi2_functions().iter().map(|s| s.to_string()).collect();
     assert_eq!(expected.len(), 44);
-    expected.extend(FMI3_FUNCTIONS.iter().map(|s| s.to_string()));
+    let fmi3 = fmi3_functions();
+    assert_eq!(fmi3.len(), 75);
+    expected.extend(fmi3.iter().map(|s| s.to_string()));
     expected.sort();
     assert_eq!(names, expected, "dynamic symbols of {}", path.display());
     // and every one of them resolves in the loaded library

@@ -215,9 +215,19 @@ fn only_fmi2_functions_are_exported() {
     let fmi2 = symbols.iter().filter(|s| s.starts_with("fmi2")).count();
     assert_eq!(fmi2, 44, "{symbols:?}");
     // and the 75 of FMI 3.0 (the same binary is in the FMI 3.0 HoistWinch.fmu)
-    let fmi3 = symbols.iter().filter(|s| s.starts_with("fmi3")).count();
-    assert_eq!(fmi3, 75, "{symbols:?}");
-    assert!(symbols.contains(&"fmi3DoStep") && symbols.contains(&"fmi3InstantiateCoSimulation"));
+    let mut fmi3: Vec<&str> = symbols
+        .iter()
+        .copied()
+        .filter(|s| s.starts_with("fmi3"))
+        .collect();
+    fmi3.sort_unstable();
+    let mut expected: Vec<&str> = include_str!("../../tests/fmi3_functions.txt")
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .collect();
+    expected.sort_unstable();
+    assert_eq!(expected.len(), 75);
+    assert_eq!(fmi3, expected);
 }
 
 #[test]
