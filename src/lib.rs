@@ -1,11 +1,12 @@
-//! TramcarBrake: runaway-tramcar arresting equipment as an FMI 2.0 Co-Simulation FMU.
+//! TramcarBrake: runaway-tramcar arresting equipment as an FMU, FMI 2.0 and FMI 3.0,
+//! Co-Simulation and Model Exchange, from one binary.
 //!
 //! Layers, each calling only downward:
 //! - [`physics`]: the arrest model of docs/MODEL.md (pure Rust, no FMI words) and its
 //!   event-located Dormand-Prince integrator ([`solver`]);
 //! - [`model`]: `TramcarBrake`, the physics behind the generic layer's `Model` trait;
-//! - [`fmi`]: the generic FMI 2.0 layer (state machine, logging, value-reference dispatch)
-//!   and the `export_fmi2!` macro that expands the thin `extern "C"` shell.
+//! - [`fmi`]: the generic FMI layer (state machines, logging, value-reference dispatch) and
+//!   the `export_fmi2!` / `export_fmi3!` macros that expand the thin `extern "C"` shells.
 
 /// The generic FMI layer (its own crate, `fmi-layer/`, shared with the other FMUs of the
 /// workspace).

@@ -1,6 +1,6 @@
 //! The generic FMI layer, shared by every FMU of the workspace (TramcarBrake, HoistWinch) and
-//! written so that a second standard can sit beside FMI 2.0. It exports no symbol itself:
-//! each FMU crate expands `export_fmi2!(ItsModel)` once.
+//! by both standards, FMI 2.0 and FMI 3.0. It exports no symbol itself: each FMU crate expands
+//! `export_fmi2!(ItsModel)` and `export_fmi3!(ItsModel)` once.
 //!
 //! Rooms (see ARCHITECTURE.md at the top of the repository):
 //! - standard-neutral, used by every standard's shell: [`model`] (the `Model` trait a model
@@ -8,9 +8,11 @@
 //!   [`status`] (the status codes and the result type of an FMI function's body),
 //!   [`logging`] (typed log categories, the master's sink), [`variables`] (value-reference
 //!   look-up, range checks and their messages), [`snapshot`] (what an FMU state holds, and
-//!   when cached values are recomputed) and [`serialize`] (its checked byte format);
-//! - [`fmi2`]: FMI 2.0 — its state machine table, `Instance<M>` (every FMI 2.0 function in
-//!   safe Rust), the C types of its headers and the `export_fmi2!` shell.
+//!   when cached values are recomputed), [`serialize`] (its checked byte format),
+//!   [`standard`] (what a standard tells the shared code), [`instance`] (`Instance<M, S>`:
+//!   the bodies of the functions both standards share) and [`ffi`] (the C-boundary helpers);
+//! - [`fmi2`] and [`fmi3`]: each standard's state machine table, its functions on `Instance`
+//!   (named after its C functions), the C types of its headers and its `export_fmi*!` shell.
 
 pub mod ffi;
 pub mod fmi2;

@@ -1,12 +1,13 @@
 //! HoistWinch: a mine hoist (drum, PI speed-controlled motor with a torque limit, elastic hoist
-//! rope that fails at `failureTime`) as an FMI 2.0 Co-Simulation FMU, the second FMU of the
+//! rope that fails at `failureTime`) as an FMI 2.0 and FMI 3.0 Co-Simulation FMU, the second FMU of the
 //! workspace on the generic FMI layer of the `fmi-layer` crate.
 //!
 //! Layers, each calling only downward:
 //! - [`physics`]: the hoist (pure Rust, no FMI words) with its fixed-sub-step RK4 integration;
 //! - [`model`]: `HoistWinch`, the physics behind the generic layer's `Model` trait;
 //! - `fmi_layer`: the state machine, logging, value-reference dispatch and FMU state, and the
-//!   `export_fmi2!` macro that expands the thin `extern "C"` shell for this model.
+//!   `export_fmi2!` / `export_fmi3!` macros that expand the thin `extern "C"` shells for this
+//!   model (one binary, both standards).
 
 pub mod model;
 pub mod physics;
