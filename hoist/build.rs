@@ -24,11 +24,11 @@ const DOC_NOTES: DocNotes = DocNotes {
          of the rope on the car is the output hoistForce. Couple it with TramcarBrake: \
          tramcar.position -> car.position, tramcar.velocity -> car.velocity, hoistForce -> \
          externalForce. The car position at initialization is where the rope starts, at \
-         tension rope.initialTension; set the inputs before fmi2ExitInitializationMode.",
+         tension rope.initialTension; set the inputs before initialization mode is left.",
         "Within a communication step the car position is extrapolated with the car velocity \
          input (first-order hold). The drum and controller are integrated with the classical \
          fourth-order Runge-Kutta method in fixed sub-steps of at most 0.1 ms, cut at \
-         failureTime and at the end of the ramp; the tolerance of fmi2SetupExperiment is not \
+         failureTime and at the end of the ramp; the tolerance of the experiment is not \
          used. The outputs at a communication point depend on the inputs of the step before \
          (no direct feedthrough).",
     ],

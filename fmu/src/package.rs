@@ -37,13 +37,13 @@ impl Fmi {
 /// The folder of the FMU that holds the cross-check files.
 pub const EXTRA: &str = "extra";
 
-/// The documentation page of an FMU with the binaries of `platforms`.
-fn documentation(platforms: &[Platform]) -> Result<String, String> {
-    fmu_platforms::documentation(
-        generated::DOCUMENTATION_HTML,
-        MODEL_INFO.model_identifier,
-        platforms,
-    )
+/// The documentation page of an FMU of `fmi` with the binaries of `platforms`.
+fn documentation(fmi: Fmi, platforms: &[Platform]) -> Result<String, String> {
+    let html = match fmi {
+        Fmi::V2 => generated::DOCUMENTATION_HTML,
+        Fmi::V3 => generated::DOCUMENTATION_HTML_FMI3,
+    };
+    fmu_platforms::documentation(html, MODEL_INFO.model_identifier, platforms, fmi == Fmi::V3)
 }
 
 /// The archive's entries: (path in the FMU, contents, unix permissions); `libraries` are the
@@ -67,7 +67,7 @@ fn entries(
     }
     entries.push((
         "documentation/index.html".to_string(),
-        documentation(&platforms)?.into_bytes(),
+        documentation(fmi, &platforms)?.into_bytes(),
         0o644,
     ));
     for (name, text) in model_description::FMU_LICENSE_FILES {
@@ -163,7 +163,7 @@ pub fn unpack_and_check(
         names.push((name, data));
     }
     let id = MODEL_INFO.model_identifier;
-    let html = documentation(platforms)?;
+    let html = documentation(fmi, platforms)?;
     let mut expected = vec![(
         "modelDescription.xml".to_string(),
         Some(fmi.model_description().as_bytes()),

@@ -20,8 +20,8 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     version: env!("CARGO_PKG_VERSION"),
     units: UNITS,
     log_categories: &[
-        (LogCategory::StatusError, "Calls that return fmi2Error or fmi2Fatal"),
-        (LogCategory::StatusWarning, "Calls that return fmi2Warning or fmi2Discard"),
+        (LogCategory::StatusError, "Calls that return the status Error or Fatal"),
+        (LogCategory::StatusWarning, "Calls that return the status Warning or Discard"),
         (LogCategory::Events, "Model events: rope failure, rope slack/taut, motor torque limit reached/left"),
         (LogCategory::Calls, "Every FMI function call (verbose)"),
     ],

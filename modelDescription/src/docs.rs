@@ -193,6 +193,26 @@ fn python_literal(x: f64) -> String {
 /// variable with causality, unit, start, min, max and description, the units, the log
 /// categories, and how to run the FMU with fmpy and OMSimulator.
 pub fn documentation_html_with(info: &ModelInfo, vars: &[VarDef], notes: &DocNotes) -> String {
+    documentation_html_for(info, vars, notes, Standard::Fmi2)
+}
+
+/// The standard a documentation page is written for: the FMU of each standard carries its
+/// own page (function names, platform folders, how a master drives it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
+/// `documentation/index.html` of the FMU of `standard`.
+pub fn documentation_html_for(
+    info: &ModelInfo,
+    vars: &[VarDef],
+    notes: &DocNotes,
+    standard: Standard,
+) -> String {
+    let v3 = standard == Standard::Fmi3;
+    let version = if v3 { "FMI 3.0" } else { "FMI 2.0" };
     let id = info.model_identifier;
     let fmu = format!("{id}.fmu");
     let caps = &info.capabilities;
@@ -214,7 +234,7 @@ pub fn documentation_html_with(info: &ModelInfo, vars: &[VarDef], notes: &DocNot
     .unwrap();
     writeln!(
         w,
-        "<title>{} &#8212; FMI 2.0 {} FMU</title>",
+        "<title>{} &#8212; {version} {} FMU</title>",
         esc(info.model_name),
         interfaces(info)
     )
@@ -238,13 +258,20 @@ pub fn documentation_html_with(info: &ModelInfo, vars: &[VarDef], notes: &DocNot
     let t0 = human(info.default_start_time);
     let t1 = human(info.default_stop_time);
     let facts = [
-        ("Standard", format!("FMI 2.0, {}", interfaces(info))),
+        ("Standard", format!("{version}, {}", interfaces(info))),
         ("Model identifier", format!("<code>{}</code>", esc(id))),
         ("Version", esc(info.version)),
         ("Author", esc(info.author)),
         (
             "Platform",
-            format!("linux64 (<code>binaries/linux64/{}.so</code>)", esc(id)),
+            if v3 {
+                format!(
+                    "x86_64-linux (<code>binaries/x86_64-linux/{}.so</code>)",
+                    esc(id)
+                )
+            } else {
+                format!("linux64 (<code>binaries/linux64/{}.so</code>)", esc(id))
+            },
         ),
         (
             "Default experiment",
@@ -307,11 +334,23 @@ pub fn documentation_html_with(info: &ModelInfo, vars: &[VarDef], notes: &DocNot
     w.push_str("<h2>Variables</h2>\n");
     writeln!(
         w,
-        "<p>{} variables. Parameters are fixed: set them before initialization \
-         (<code>fmi2SetReal</code>/<code>fmi2SetInteger</code> after <code>fmi2Instantiate</code>, \
-         or <code>start_values</code> in fmpy). Values outside [min, max] are refused. \
+        "<p>{} variables{}. Parameters are fixed: set them before initialization \
+         ({}, or <code>start_values</code> in fmpy). Values outside [min, max] are refused. \
          Calculated parameters and outputs are computed by the model.</p>",
-        vars.len()
+        vars.len(),
+        if v3 {
+            ", and the two kinds FMI 3.0 adds: the independent variable <code>time</code> and, \
+             for Model Exchange, one local <code>eventIndicatorK</code> per event indicator \
+             (value references after the table's)"
+        } else {
+            ""
+        },
+        if v3 {
+            "<code>fmi3SetFloat64</code>/<code>fmi3SetInt32</code> after \
+             <code>fmi3InstantiateCoSimulation</code>"
+        } else {
+            "<code>fmi2SetReal</code>/<code>fmi2SetInteger</code> after <code>fmi2Instantiate</code>"
+        }
     )
     .unwrap();
     for c in CAUSALITY_ORDER {
@@ -368,9 +407,15 @@ pub fn documentation_html_with(info: &ModelInfo, vars: &[VarDef], notes: &DocNot
     }
     if !info.log_categories.is_empty() {
         w.push_str(
-            "<h2>Log categories</h2>\n<p>Enable them with <code>fmi2SetDebugLogging</code> \
-             (in fmpy: <code>debug_logging=True</code>, <code>logger=...</code>).</p>\n<table>\n\
-             <tr><th>Category</th><th>Messages</th></tr>\n",
+            if v3 {
+                "<h2>Log categories</h2>\n<p>Enable them with <code>fmi3SetDebugLogging</code> \
+                 (in fmpy: <code>debug_logging=True</code>, <code>logger=...</code>).</p>\n<table>\n\
+                 <tr><th>Category</th><th>Messages</th></tr>\n"
+            } else {
+                "<h2>Log categories</h2>\n<p>Enable them with <code>fmi2SetDebugLogging</code> \
+                 (in fmpy: <code>debug_logging=True</code>, <code>logger=...</code>).</p>\n<table>\n\
+                 <tr><th>Category</th><th>Messages</th></tr>\n"
+            },
         );
         for (n, d) in info.log_categories {
             writeln!(
@@ -450,7 +495,25 @@ pub fn documentation_html_with(info: &ModelInfo, vars: &[VarDef], notes: &DocNot
         "fmpy simulate {fmu} --output-interval {step} --stop-time {stop}"
     )
     .unwrap();
-    w.push_str("</code>.</p>\n<h3>OMSimulator</h3>\n<p>Command line:</p>\n");
+    w.push_str("</code>.</p>\n");
+    if v3 {
+        w.push_str(
+            "<h3>Any FMI 3.0 master</h3>\n<p><code>fmi3InstantiateCoSimulation</code> (the \
+             <code>instantiationToken</code> of <code>modelDescription.xml</code>), set parameters, \
+             <code>fmi3EnterInitializationMode</code> (tolerance, start and stop time), \
+             <code>fmi3ExitInitializationMode</code>, then <code>fmi3DoStep</code> with \
+             communication points equal to the FMU's current time, reading outputs between the \
+             steps. Instantiated with <code>eventModeUsed</code> and \
+             <code>earlyReturnAllowed</code>, a step returns early at the model's discrete events \
+             (<code>earlyReturn</code>, <code>lastSuccessfulTime</code> = the event time, \
+             <code>eventHandlingNeeded</code>): enter Event Mode, \
+             <code>fmi3UpdateDiscreteStates</code>, <code>fmi3EnterStepMode</code>, and go on \
+             from <code>lastSuccessfulTime</code>. Scheduled Execution is not provided.</p>\n\
+             </body>\n</html>\n",
+        );
+        return h;
+    }
+    w.push_str("<h3>OMSimulator</h3>\n<p>Command line:</p>\n");
     writeln!(
         w,
         "<pre>OMSimulator --stopTime={stop} --resultFile={id}_res.csv {fmu}</pre>"

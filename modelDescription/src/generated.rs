@@ -11,6 +11,8 @@ pub struct Fmi3Texts<'a> {
     pub model_description: &'a str,
     /// Its instantiation token (`INSTANTIATION_TOKEN`).
     pub instantiation_token: &'a str,
+    /// The documentation page of the FMI 3.0 FMU (`DOCUMENTATION_HTML_FMI3`).
+    pub documentation: &'a str,
 }
 
 /// The value-reference constant of a structured name: dots and camel-case humps become
@@ -108,6 +110,11 @@ pub fn generated_rs(
             "The FMI 3.0 instantiation token (as in the FMI 3.0 `modelDescription.xml`): a v5 \
              UUID of that XML's content.",
             fmi3.instantiation_token,
+        ),
+        (
+            "DOCUMENTATION_HTML_FMI3",
+            "`documentation/index.html` of the FMI 3.0 FMU.",
+            fmi3.documentation,
         ),
     ];
     for (name, doc, value) in consts {
@@ -218,9 +225,11 @@ pub fn write_build_outputs(
     }
     let token = crate::instantiation_token_of(info, vars);
     let xml3 = crate::fmi3_model_description_xml(info, vars, &token);
+    let html3 = crate::documentation_html_for(info, vars, notes, crate::Standard::Fmi3);
     let fmi3 = Fmi3Texts {
         model_description: &xml3,
         instantiation_token: &token,
+        documentation: &html3,
     };
     let rust = generated_rs(vars, &xml, &guid, &html, &markdown, &fmi3);
     let fmi3_dir = out_dir.join("fmi3");
@@ -232,6 +241,7 @@ pub fn write_build_outputs(
         ("index.html", &html),
         ("variables.md", &markdown),
         ("fmi3/modelDescription.xml", &xml3),
+        ("fmi3/index.html", &html3),
     ] {
         let path = out_dir.join(name);
         std::fs::write(&path, text)

@@ -23,7 +23,10 @@ mod validate;
 mod xml;
 mod xml3;
 
-pub use docs::{documentation_html, documentation_html_with, variables_markdown, DocNotes};
+pub use docs::{
+    documentation_html, documentation_html_for, documentation_html_with, variables_markdown,
+    DocNotes, Standard,
+};
 pub use generated::{generated_rs, vr_const_name, write_build_outputs, Fmi3Texts};
 pub use validate::validate_table;
 pub use xml::{

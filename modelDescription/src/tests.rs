@@ -563,6 +563,7 @@ fn generated_rs_has_the_contract_items() {
     let fmi3 = Fmi3Texts {
         model_description: "<fmi3/>",
         instantiation_token: "{t}",
+        documentation: "<html3/>",
     };
     let g = generated_rs(VARS, &text, "{g}", "<html>\"</html>", "| a |\n", &fmi3);
     assert!(
@@ -584,6 +585,10 @@ fn generated_rs_has_the_contract_items() {
     );
     assert!(
         g.contains("pub const INSTANTIATION_TOKEN: &str = \"{t}\";"),
+        "{g}"
+    );
+    assert!(
+        g.contains("pub const DOCUMENTATION_HTML_FMI3: &str = \"<html3/>\";"),
         "{g}"
     );
     assert!(g.contains("pub mod vr {"), "{g}");
@@ -692,4 +697,16 @@ fn state_derivatives_are_written_and_checked() {
     let mut twice = t.clone();
     twice.push(VarDef::real_local(n + 2, "body.dx2", "m", "d").derivative("body.x", Of(&[])));
     rejected(&INFO, &twice, &["has 2 derivatives"]);
+}
+
+#[test]
+fn each_standard_gets_its_own_documentation_page() {
+    let notes = DocNotes::default();
+    let v2 = documentation_html_for(&INFO, VARS, &notes, Standard::Fmi2);
+    let v3 = documentation_html_for(&INFO, VARS, &notes, Standard::Fmi3);
+    assert_eq!(v2, documentation_html_with(&INFO, VARS, &notes));
+    assert!(v2.contains("FMI 2.0") && v2.contains("binaries/linux64/"));
+    assert!(v3.contains("FMI 3.0") && v3.contains("binaries/x86_64-linux/"));
+    assert!(v3.contains("fmi3InstantiateCoSimulation") && v3.contains("earlyReturnAllowed"));
+    assert!(!v3.contains("fmi2") && !v3.contains("FMI 2.0"), "{v3}");
 }

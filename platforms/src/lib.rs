@@ -143,19 +143,33 @@ pub fn parse(list: &str) -> Result<Vec<Platform>, String> {
     Ok(ALL.into_iter().filter(|p| wanted.contains(p)).collect())
 }
 
-/// The Documentation page with its "Platform" row (the generated one names linux64 only)
-/// listing `platforms`; unchanged when that is linux64 alone.
+/// The Documentation page with its "Platform" row (the generated one names the host only)
+/// listing `platforms`; unchanged when that is linux64 alone. `fmi3`: the page of the FMI 3.0
+/// FMU (its row names the platform tuples, `x86_64-linux`, ...).
 pub fn documentation(
     html: &str,
     model_identifier: &str,
     platforms: &[Platform],
+    fmi3: bool,
 ) -> Result<String, String> {
     if platforms == [Linux64] {
         return Ok(html.to_string());
     }
+    // (folder, entries) of a platform in this FMU
+    let folder = |p: Platform| -> (String, Vec<String>) {
+        if fmi3 {
+            (
+                p.fmi3_folders().join(", "),
+                p.fmi3_entries(model_identifier),
+            )
+        } else {
+            (p.folder().to_string(), vec![p.entry(model_identifier)])
+        }
+    };
+    let (host, host_entries) = folder(Linux64);
     let row = format!(
-        "<tr><th>Platform</th><td>linux64 (<code>{}</code>)</td></tr>",
-        Linux64.entry(model_identifier)
+        "<tr><th>Platform</th><td>{host} (<code>{}</code>)</td></tr>",
+        host_entries[0]
     );
     if !html.contains(&row) {
         return Err(format!(
@@ -164,13 +178,13 @@ pub fn documentation(
     }
     let cells: Vec<String> = platforms
         .iter()
-        .map(|p| {
-            format!(
-                "{} (<code>{}</code>): {}",
-                p.folder(),
-                p.entry(model_identifier),
-                p.requirement()
-            )
+        .map(|&p| {
+            let (name, entries) = folder(p);
+            let code: Vec<String> = entries
+                .iter()
+                .map(|e| format!("<code>{e}</code>"))
+                .collect();
+            format!("{name} ({}): {}", code.join(", "), p.requirement())
         })
         .collect();
     Ok(html.replace(
@@ -354,8 +368,8 @@ mod tests {
     #[test]
     fn documentation_lists_the_platforms() {
         let html = "<table>\n<tr><th>Platform</th><td>linux64 (<code>binaries/linux64/M.so</code>)</td></tr>\n</table>";
-        assert_eq!(documentation(html, "M", &[Linux64]).unwrap(), html);
-        let all = documentation(html, "M", &ALL).unwrap();
+        assert_eq!(documentation(html, "M", &[Linux64], false).unwrap(), html);
+        let all = documentation(html, "M", &ALL, false).unwrap();
         assert!(all.contains("<th>Platforms</th>"), "{all}");
         for p in ALL {
             assert!(
@@ -363,7 +377,16 @@ mod tests {
                 "{all}"
             );
         }
-        assert!(documentation("<p>other</p>", "M", &ALL).is_err());
+        assert!(documentation("<p>other</p>", "M", &ALL, false).is_err());
+        // the FMI 3.0 page names the platform tuples
+        let html3 = "<table>\n<tr><th>Platform</th><td>x86_64-linux (<code>binaries/x86_64-linux/M.so</code>)</td></tr>\n</table>";
+        let all3 = documentation(html3, "M", &ALL, true).unwrap();
+        for p in ALL {
+            for e in p.fmi3_entries("M") {
+                assert!(all3.contains(&e), "{all3}");
+            }
+        }
+        assert!(documentation(html, "M", &ALL, true).is_err());
     }
 
     #[test]

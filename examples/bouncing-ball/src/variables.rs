@@ -20,11 +20,11 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     log_categories: &[
         (
             LogCategory::StatusError,
-            "Calls that return fmi2Error or fmi2Fatal",
+            "Calls that return the status Error or Fatal",
         ),
         (
             LogCategory::StatusWarning,
-            "Calls that return fmi2Warning or fmi2Discard",
+            "Calls that return the status Warning or Discard",
         ),
         (
             LogCategory::Events,

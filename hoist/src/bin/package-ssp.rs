@@ -1,5 +1,6 @@
-//! `cargo run --release -p hoist --bin package-ssp`: writes `target/fmu/HoistWinch.fmu` (as
-//! `package-fmu` does) and the SSP 1.0 package `target/fmu/HoistRunaway.ssp` with
+//! `cargo run --release -p hoist --bin package-ssp`: writes `target/fmu/HoistWinch.fmu` and
+//! `target/fmu/fmi3/HoistWinch.fmu` (as `package-fmu` does) and the SSP 1.0 package
+//! `target/fmu/HoistRunaway.ssp` with
 //! `SystemStructure.ssd` (components, connectors, connections, the scenario's parameter values,
 //! units, default experiment) and `resources/HoistWinch.fmu`, `resources/TramcarBrake.fmu`.
 //!
@@ -84,6 +85,10 @@ fn run(o: &Options) -> Result<(), String> {
     let hoist_fmu = out.join("HoistWinch.fmu");
     packaging::fmu::write_fmu(&hoist_fmu, &libraries)?;
     println!("wrote {}", hoist_fmu.display());
+    // the FMI 3.0 HoistWinch.fmu beside it (the same binaries), as package-fmu writes it
+    let hoist_fmu3 = out.join("fmi3").join("HoistWinch.fmu");
+    packaging::fmu::write_fmu3(&hoist_fmu3, &libraries)?;
+    println!("wrote {}", hoist_fmu3.display());
 
     let tramcar_fmu = o
         .tramcar_fmu

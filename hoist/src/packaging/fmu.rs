@@ -43,8 +43,17 @@ fn entries(libraries: Vec<(Platform, Vec<u8>)>, fmi3: bool) -> Result<Vec<Entry>
     }
     entries.push(Entry {
         name: "documentation/index.html".into(),
-        data: fmu_platforms::documentation(generated::DOCUMENTATION_HTML, id, &platforms)?
-            .into_bytes(),
+        data: fmu_platforms::documentation(
+            if fmi3 {
+                generated::DOCUMENTATION_HTML_FMI3
+            } else {
+                generated::DOCUMENTATION_HTML
+            },
+            id,
+            &platforms,
+            fmi3,
+        )?
+        .into_bytes(),
         mode: 0o644,
     });
     entries.extend(
