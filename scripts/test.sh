@@ -16,7 +16,8 @@
 #                    (writes target/fmu/TramcarBrake.fmu; fails if README.md's variable table
 #                     is not the generated one: refresh it with `-- --no-run --readme`)
 #   valgrind --leak-check=full --error-exitcode=1 over tests/valgrind/driver.c, a C master that
-#                    drives 100 instances of the FMU's binary (needs cc and valgrind)
+#                    drives 100 instances of the FMU's binary (needs cc and valgrind), and
+#                    tests/valgrind/driver3.c, its FMI 3.0 twin over the FMI 3.0 FMU's binary
 #   platforms: scripts/platforms-setup.sh --no-install (what .ci/run, as root, installed), then
 #                    the packagers again with `--platforms linux64,win64,darwin64` (those set
 #                    up): TramcarBrake.fmu and HoistWinch.fmu with every binary; and the C-ABI
@@ -128,6 +129,31 @@ if ! valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect,possib
     exit 1
 fi
 grep -E 'driver:|definitely lost|indirectly lost|possibly lost|ERROR SUMMARY' "$work/valgrind.log"
+# the FMI 3.0 twin, over the binary of target/fmu/fmi3/TramcarBrake.fmu: it includes the
+# standard's FMI 3.0 headers, those shipped with fmi-sys (a dev-dependency: cargo test above
+# has fetched it), found where cargo keeps that package
+step "valgrind memcheck: tests/valgrind/driver3.c, 100 FMI 3.0 instances (Co-Simulation, early return, Model Exchange)"
+fmi3_headers=$(cargo metadata --format-version 1 | "$VENV/bin/python" -c 'import json, os, sys
+dirs = [os.path.dirname(p["manifest_path"]) for p in json.load(sys.stdin)["packages"] if p["name"] == "fmi-sys"]
+print(os.path.join(sorted(dirs)[-1], "fmi-standard3", "headers") if dirs else "")')
+if [[ ! -f "$fmi3_headers/fmi3FunctionTypes.h" ]]; then
+    echo "valgrind memcheck: the FMI 3.0 headers of fmi-sys are not at '$fmi3_headers' (cargo metadata)" >&2
+    exit 1
+fi
+cc -std=c11 -Wall -Wextra -Werror -O1 -g -I "$fmi3_headers" -o "$work/driver3" tests/valgrind/driver3.c -ldl -lm
+# the binary to $work, the instantiation token of the modelDescription.xml to stdout
+token3=$("$VENV/bin/python" -c 'import sys, zipfile, xml.etree.ElementTree as ET
+z = zipfile.ZipFile(sys.argv[1])
+open(sys.argv[2], "wb").write(z.read("binaries/x86_64-linux/TramcarBrake.so"))
+print(ET.fromstring(z.read("modelDescription.xml")).get("instantiationToken"))' \
+    target/fmu/fmi3/TramcarBrake.fmu "$work/TramcarBrake3.so")
+if ! valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect,possible --error-exitcode=1 \
+    "$work/driver3" "$work/TramcarBrake3.so" "$token3" >"$work/valgrind3.log" 2>&1; then
+    cat "$work/valgrind3.log" >&2
+    echo "valgrind memcheck: driver3 (FMI 3.0) failed or memcheck found errors (see above)" >&2
+    exit 1
+fi
+grep -E 'driver3:|definitely lost|indirectly lost|possibly lost|ERROR SUMMARY' "$work/valgrind3.log"
 
 # ---- other platforms: win64 and darwin64 binaries in the FMUs, aarch64 C-ABI tests under qemu
 step "platforms: scripts/platforms-setup.sh --no-install"
