@@ -110,9 +110,11 @@ impl<M: Model, S: Standard> Instance<M, S> {
                     Vec::new()
                 };
                 let from_init = inst.now.state.phase() == Phase::Initialization
-                    && vr
-                        .iter()
-                        .any(|&r| variables::is_calculated(&M::VARIABLES[r as usize]));
+                    && vr.iter().any(|&r| {
+                        M::VARIABLES
+                            .get(r as usize)
+                            .is_some_and(variables::is_calculated)
+                    });
                 if from_init {
                     inst.probe()?;
                 }
