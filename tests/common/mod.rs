@@ -10,7 +10,9 @@ use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 
+pub mod fmi3;
 pub mod standard;
+pub mod standard3;
 
 pub use fmi_sys::fmi2 as sys;
 use sys::{fmi2Component, fmi2FMUstate, Fmi2Binding};

@@ -17,6 +17,13 @@
 //!   was and can go on.
 //! - Event Mode in Co-Simulation exists only for an instance created with `eventModeUsed`;
 //!   `fmi3EnterEventMode` of a Co-Simulation instance without it is refused by its body.
+//! - The standard lists the allowed calls per state (sections 2.3, 3.2.1, 4.2.1), and the table
+//!   follows those lists: `fmi3SetTime` only in Continuous-Time Mode, the numbers of states and
+//!   event indicators only in Instantiated and Event Mode, the nominals not before
+//!   Initialization Mode. The error state has the rows of Terminated (the standard sends an
+//!   instance to Terminated after `fmi3Error`; this layer keeps its own state, where
+//!   restoring an FMU state also works). `tests/c_abi_fmi3_state_table.rs` compares the table
+//!   with the standard's lists written out separately (`tests/common/standard3.rs`).
 
 use std::fmt;
 
@@ -392,9 +399,12 @@ const ME_EVALUATE: &[State] = &[
     Terminated,
     Error,
 ];
-/// Clocks (this FMU has none: the bodies refuse every value reference).
-const CS_CLOCK: &[State] = &[EventMode];
-const ME_CLOCK: &[State] = &[EventMode];
+/// Clocks (this FMU has none: the bodies refuse every value reference): `fmi3GetClock` and
+/// `fmi3SetClock` in Event Mode, the intervals also in Initialization Mode, the shifts and the
+/// setting of intervals in Initialization Mode only (FMI 3.0.1, 2.3.3 and 2.3.5).
+const CLOCK: &[State] = &[EventMode];
+const GET_INTERVAL: &[State] = &[InitializationMode, EventMode];
+const INITIALIZATION_ONLY: &[State] = &[InitializationMode];
 
 /// THE table: every function, its C name and the states in which it may be called, for a
 /// Co-Simulation instance and for a Model Exchange instance. Entry `i` is `Call` number `i`
@@ -423,7 +433,7 @@ pub const TABLE: &[(Call, &str, States, States)] = &[
     (Call::GetBoolean,                      "fmi3GetBoolean",                      States::of(CS_GET),                States::of(ME_GET)),
     (Call::GetString,                       "fmi3GetString",                       States::of(CS_GET),                States::of(ME_GET)),
     (Call::GetBinary,                       "fmi3GetBinary",                       States::of(CS_GET),                States::of(ME_GET)),
-    (Call::GetClock,                        "fmi3GetClock",                        States::of(CS_CLOCK),              States::of(ME_CLOCK)),
+    (Call::GetClock,                        "fmi3GetClock",                        States::of(CLOCK),                 States::of(CLOCK)),
     (Call::SetFloat32,                      "fmi3SetFloat32",                      States::of(CS_SET_FLOAT),          States::of(ME_SET_FLOAT)),
     (Call::SetFloat64,                      "fmi3SetFloat64",                      States::of(CS_SET_FLOAT),          States::of(ME_SET_FLOAT)),
     (Call::SetInt8,                         "fmi3SetInt8",                         States::of(CS_SET_OTHER),          States::of(ME_SET_OTHER)),
@@ -437,7 +447,7 @@ pub const TABLE: &[(Call, &str, States, States)] = &[
     (Call::SetBoolean,                      "fmi3SetBoolean",                      States::of(CS_SET_OTHER),          States::of(ME_SET_OTHER)),
     (Call::SetString,                       "fmi3SetString",                       States::of(CS_SET_OTHER),          States::of(ME_SET_OTHER)),
     (Call::SetBinary,                       "fmi3SetBinary",                       States::of(CS_SET_OTHER),          States::of(ME_SET_OTHER)),
-    (Call::SetClock,                        "fmi3SetClock",                        States::of(CS_CLOCK),              States::of(ME_CLOCK)),
+    (Call::SetClock,                        "fmi3SetClock",                        States::of(CLOCK),                 States::of(CLOCK)),
     (Call::GetNumberOfVariableDependencies, "fmi3GetNumberOfVariableDependencies", States::of(CS_ANY),                States::of(ME_ANY)),
     (Call::GetVariableDependencies,         "fmi3GetVariableDependencies",         States::of(CS_ANY),                States::of(ME_ANY)),
     (Call::GetFmuState,                     "fmi3GetFMUState",                     States::of(CS_ANY),                States::of(ME_ANY)),
@@ -450,26 +460,26 @@ pub const TABLE: &[(Call, &str, States, States)] = &[
     (Call::GetAdjointDerivative,            "fmi3GetAdjointDerivative",            States::of(CS_DERIVATIVE),         States::of(ME_DERIVATIVE)),
     (Call::EnterConfigurationMode,          "fmi3EnterConfigurationMode",          States::of(&[Instantiated, StepMode, EventMode]), States::of(&[Instantiated, EventMode])),
     (Call::ExitConfigurationMode,           "fmi3ExitConfigurationMode",           States::of(&[ConfigurationMode, ReconfigurationMode]), States::of(&[ConfigurationMode, ReconfigurationMode])),
-    (Call::GetIntervalDecimal,              "fmi3GetIntervalDecimal",              States::of(CS_CLOCK),              States::of(ME_CLOCK)),
-    (Call::GetIntervalFraction,             "fmi3GetIntervalFraction",             States::of(CS_CLOCK),              States::of(ME_CLOCK)),
-    (Call::GetShiftDecimal,                 "fmi3GetShiftDecimal",                 States::of(CS_CLOCK),              States::of(ME_CLOCK)),
-    (Call::GetShiftFraction,                "fmi3GetShiftFraction",                States::of(CS_CLOCK),              States::of(ME_CLOCK)),
-    (Call::SetIntervalDecimal,              "fmi3SetIntervalDecimal",              States::of(&[Instantiated, EventMode]), States::of(&[Instantiated, EventMode])),
-    (Call::SetIntervalFraction,             "fmi3SetIntervalFraction",             States::of(&[Instantiated, EventMode]), States::of(&[Instantiated, EventMode])),
-    (Call::SetShiftDecimal,                 "fmi3SetShiftDecimal",                 States::of(&[Instantiated]),       States::of(&[Instantiated])),
-    (Call::SetShiftFraction,                "fmi3SetShiftFraction",                States::of(&[Instantiated]),       States::of(&[Instantiated])),
+    (Call::GetIntervalDecimal,              "fmi3GetIntervalDecimal",              States::of(GET_INTERVAL), States::of(GET_INTERVAL)),
+    (Call::GetIntervalFraction,             "fmi3GetIntervalFraction",             States::of(GET_INTERVAL), States::of(GET_INTERVAL)),
+    (Call::GetShiftDecimal,                 "fmi3GetShiftDecimal",                 States::of(INITIALIZATION_ONLY), States::of(INITIALIZATION_ONLY)),
+    (Call::GetShiftFraction,                "fmi3GetShiftFraction",                States::of(INITIALIZATION_ONLY), States::of(INITIALIZATION_ONLY)),
+    (Call::SetIntervalDecimal,              "fmi3SetIntervalDecimal",              States::of(INITIALIZATION_ONLY), States::of(INITIALIZATION_ONLY)),
+    (Call::SetIntervalFraction,             "fmi3SetIntervalFraction",             States::of(INITIALIZATION_ONLY), States::of(INITIALIZATION_ONLY)),
+    (Call::SetShiftDecimal,                 "fmi3SetShiftDecimal",                 States::of(INITIALIZATION_ONLY), States::of(INITIALIZATION_ONLY)),
+    (Call::SetShiftFraction,                "fmi3SetShiftFraction",                States::of(INITIALIZATION_ONLY), States::of(INITIALIZATION_ONLY)),
     (Call::EvaluateDiscreteStates,          "fmi3EvaluateDiscreteStates",          States::of(&[EventMode]),          States::of(&[EventMode])),
     (Call::UpdateDiscreteStates,            "fmi3UpdateDiscreteStates",            States::of(&[EventMode]),          States::of(&[EventMode])),
     (Call::EnterContinuousTimeMode,         "fmi3EnterContinuousTimeMode",         States::NONE,                      States::of(&[EventMode])),
     (Call::CompletedIntegratorStep,         "fmi3CompletedIntegratorStep",         States::NONE,                      States::of(&[ContinuousTimeMode])),
-    (Call::SetTime,                         "fmi3SetTime",                         States::NONE,                      States::of(&[EventMode, ContinuousTimeMode])),
+    (Call::SetTime,                         "fmi3SetTime",                         States::NONE,                      States::of(&[ContinuousTimeMode])),
     (Call::SetContinuousStates,             "fmi3SetContinuousStates",             States::NONE,                      States::of(&[ContinuousTimeMode])),
     (Call::GetContinuousStateDerivatives,   "fmi3GetContinuousStateDerivatives",   States::NONE,                      States::of(ME_EVALUATE)),
     (Call::GetEventIndicators,              "fmi3GetEventIndicators",              States::NONE,                      States::of(ME_EVALUATE)),
     (Call::GetContinuousStates,             "fmi3GetContinuousStates",             States::NONE,                      States::of(ME_EVALUATE)),
-    (Call::GetNominalsOfContinuousStates,   "fmi3GetNominalsOfContinuousStates",   States::NONE,                      States::of(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error])),
-    (Call::GetNumberOfEventIndicators,      "fmi3GetNumberOfEventIndicators",      States::NONE,                      States::of(ME_ANY)),
-    (Call::GetNumberOfContinuousStates,     "fmi3GetNumberOfContinuousStates",     States::NONE,                      States::of(ME_ANY)),
+    (Call::GetNominalsOfContinuousStates,   "fmi3GetNominalsOfContinuousStates",   States::NONE,                      States::of(ME_EVALUATE)),
+    (Call::GetNumberOfEventIndicators,      "fmi3GetNumberOfEventIndicators",      States::NONE,                      States::of(&[Instantiated, EventMode])),
+    (Call::GetNumberOfContinuousStates,     "fmi3GetNumberOfContinuousStates",     States::NONE,                      States::of(&[Instantiated, EventMode])),
     (Call::EnterStepMode,                   "fmi3EnterStepMode",                   States::of(&[EventMode]),          States::NONE),
     (Call::GetOutputDerivatives,            "fmi3GetOutputDerivatives",            States::of(&[StepMode, StepDiscarded, Terminated, Error]), States::NONE),
     (Call::DoStep,                          "fmi3DoStep",                          States::of(&[StepMode]),           States::NONE),
