@@ -188,7 +188,7 @@ if [[ "$(part aarch64-linux)" == ok ]]; then
     # it alone takes minutes
     cargo test --target aarch64-unknown-linux-gnu -p tramcar_brake -p hoist \
         --test c_abi --test c_abi_derivatives --test c_abi_model_exchange \
-        --test c_abi_state_table 2>&1 | tee "$work/qemu.log"
+        --test c_abi_state_table --test c_abi_fmi3_state_table 2>&1 | tee "$work/qemu.log"
     passed=$(grep -Eo 'test result: ok\. [0-9]+ passed' "$work/qemu.log" | awk '{s += $4} END {print s + 0}')
     qemu_result="passed: $passed C-ABI tests under qemu-aarch64 in $((SECONDS - t0)) s"
     unset CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER
