@@ -24,6 +24,17 @@ same instant, then the outputs are passed on). The inputs are set in initializat
 the hoist takes up the car where it stands. Where the car crosses the door (x = 0) the step is
 refined on a saved FMU state of TramcarBrake (bisection on the step length) to measure the
 door-arrival velocity, the velocity just before the impact.
+
+FMI 3.0: with ``--fmi-version 3`` the same master runs the FMI 3.0 FMUs of the same models,
+``target/fmu/fmi3/TramcarBrake.fmu`` and ``target/fmu/fmi3/HoistWinch.fmu`` (written beside the
+FMI 2.0 ones by ``cargo run --release -p fmu -- --no-run`` and
+``cargo run --release -p hoist --bin package-fmu``), through fmpy's ``FMU3Slave``, with the
+scenario, connections and step of the same SSD (the SSP itself carries the FMI 2.0 FMUs only):
+
+    python3 examples/hoist_runaway.py --fmi-version 3     # CSV + PNG in target/hoist_runaway/fmi3/
+
+The FMUs are instantiated without Event Mode and early return, so ``fmi3DoStep`` is the FMI 2.0
+step and the run is the FMI 2.0 run bit for bit (tests/python/test_hoist.py checks it).
 """
 
 from __future__ import annotations
@@ -40,10 +51,13 @@ from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_SSP = REPO / "target" / "fmu" / "HoistRunaway.ssp"
 DEFAULT_OUT = REPO / "target" / "hoist_runaway"
+# The FMI 3.0 FMUs (the packagers write them beside the FMI 2.0 ones).
+DEFAULT_FMI3_DIR = REPO / "target" / "fmu" / "fmi3"
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -155,6 +169,96 @@ class Slave:
             self.fmu.freeInstance()
 
 
+class _FMI3Calls:
+    """The FMI 2.0 calls the master makes, on an FMI 3.0 Co-Simulation instance (fmpy's
+    FMU3Slave, instantiated without Event Mode and early return): setupExperiment's start
+    time goes to fmi3EnterInitializationMode, fmi3DoStep's extra results are checked and
+    dropped, FMU states are fmi3GetFMUState / fmi3SetFMUState / fmi3FreeFMUState."""
+
+    def __init__(self, fmu: FMU3Slave):
+        self._fmu = fmu
+        self._start_time = 0.0
+
+    def setupExperiment(self, startTime: float = 0.0) -> None:
+        self._start_time = startTime
+
+    def enterInitializationMode(self) -> None:
+        self._fmu.enterInitializationMode(startTime=self._start_time)
+
+    def exitInitializationMode(self) -> None:
+        self._fmu.exitInitializationMode()
+
+    def doStep(self, currentCommunicationPoint: float, communicationStepSize: float) -> None:
+        event, terminate, early, last = self._fmu.doStep(
+            currentCommunicationPoint=currentCommunicationPoint,
+            communicationStepSize=communicationStepSize,
+        )
+        if event or terminate or early:
+            raise RuntimeError(
+                f"fmi3DoStep at t = {currentCommunicationPoint!r}: eventHandlingNeeded {event}, "
+                f"terminateSimulation {terminate}, earlyReturn {early} (lastSuccessfulTime {last!r}) "
+                "without Event Mode and early return"
+            )
+
+    def getFMUstate(self):
+        return self._fmu.getFMUState()
+
+    def setFMUstate(self, state) -> None:
+        self._fmu.setFMUState(state)
+
+    def freeFMUstate(self, state) -> None:
+        self._fmu.freeFMUState(state)
+
+    def terminate(self) -> None:
+        self._fmu.terminate()
+
+    def freeInstance(self) -> None:
+        self._fmu.freeInstance()
+
+
+class Slave3(Slave):
+    """One FMI 3.0 FMU behind fmpy's FMU3Slave, with the interface of `Slave` (the master's
+    code is the same for both standards)."""
+
+    def __init__(self, fmu: Path, instance_name: str, workdir: Path):
+        self.unzipdir = extract(str(fmu), unzipdir=str(workdir / instance_name))
+        md = read_model_description(self.unzipdir)
+        if md.fmiVersion != "3.0":
+            raise ValueError(f"{fmu} is an FMI {md.fmiVersion} FMU, not FMI 3.0")
+        self.variables = {v.name: v for v in md.modelVariables}
+        fmu3 = FMU3Slave(
+            guid=md.instantiationToken,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        # no Event Mode, no early return: fmi3DoStep is the FMI 2.0 step
+        fmu3.instantiate(eventModeUsed=False, earlyReturnAllowed=False)
+        self.fmu3 = fmu3
+        self.fmu = _FMI3Calls(fmu3)
+
+    def set(self, name: str, value) -> None:
+        v = self.variables[name]
+        if v.type == "Float64":
+            self.fmu3.setFloat64([v.valueReference], [float(value)])
+        elif v.type == "Int32":
+            self.fmu3.setInt32([v.valueReference], [int(value)])
+        elif v.type == "Boolean":
+            self.fmu3.setBoolean([v.valueReference], [bool(value)])
+        else:
+            raise TypeError(f"{name}: type {v.type} not used by these FMUs")
+
+    def get(self, name: str):
+        v = self.variables[name]
+        if v.type == "Float64":
+            return self.fmu3.getFloat64([v.valueReference])[0]
+        if v.type == "Int32":
+            return self.fmu3.getInt32([v.valueReference])[0]
+        if v.type == "Boolean":
+            return bool(self.fmu3.getBoolean([v.valueReference])[0])
+        raise TypeError(f"{name}: type {v.type} not used by these FMUs")
+
+
 @dataclass
 class Result:
     step: float
@@ -165,6 +269,9 @@ class Result:
     failure_time: float | None = None
     braking_distance: float = 0.0
     arrested: bool = False
+    peak_rope_force: float = 0.0  # TramcarBrake's peakRopeForce at the end, N
+    arrest_time: float = 0.0  # TramcarBrake's arrestTime at the end (impact to arrest), s
+    fmi_version: int = 2
 
 
 def _refine_door_crossing(tramcar: Slave, state, t: float, h: float) -> tuple[float, float]:
@@ -195,10 +302,16 @@ def run_coupled(
     overrides: dict[str, dict] | None = None,
     until_arrested: bool = False,
     record: bool = True,
+    fmi_version: int = 2,
+    fmi3_dir: Path = DEFAULT_FMI3_DIR,
 ) -> Result:
     """Co-simulates the SSP's two FMUs with communication step `step` until `stop_time` (the
     SSD's stopTime by default), or until the car is arrested (`until_arrested`).
-    `overrides` = {component: {variable: value}} changes parameter values of the scenario."""
+    `overrides` = {component: {variable: value}} changes parameter values of the scenario.
+    `fmi_version` 3: the FMI 3.0 FMUs of the same models instead, from `fmi3_dir` (the file
+    name of each component's FMU in the SSP), with the same scenario, connections and step."""
+    if fmi_version not in (2, 3):
+        raise ValueError(f"fmi_version {fmi_version!r}: 2 or 3")
     scenario = read_scenario(ssp)
     stop = scenario.stop_time if stop_time is None else stop_time
     workdir = Path(tempfile.mkdtemp(prefix="hoist_runaway_"))
@@ -207,7 +320,13 @@ def run_coupled(
         with zipfile.ZipFile(ssp) as z:
             z.extractall(workdir / "ssp")
         for name, c in scenario.components.items():
-            slaves[name] = Slave(workdir / "ssp" / c.source, name, workdir)
+            if fmi_version == 2:
+                slaves[name] = Slave(workdir / "ssp" / c.source, name, workdir)
+            else:
+                fmu3 = Path(fmi3_dir) / Path(c.source).name
+                if not fmu3.is_file():
+                    raise FileNotFoundError(f"{fmu3} does not exist (the FMI 3.0 FMU of component {name})")
+                slaves[name] = Slave3(fmu3, name, workdir)
         tramcar, hoist = slaves[ARRESTER], slaves[WINCH]
         t0 = scenario.start_time
 
@@ -231,7 +350,7 @@ def run_coupled(
         # the outputs after initialization (same values, now from the initialized models)
         exchange()
 
-        result = Result(step=step, failure_time=hoist.get("failureTime"))
+        result = Result(step=step, failure_time=hoist.get("failureTime"), fmi_version=fmi_version)
         if record:
             result.columns = {col: [] for col, _, _ in RECORD}
 
@@ -265,6 +384,8 @@ def run_coupled(
                 break
         result.braking_distance = tramcar.get("brakingDistance")
         result.arrested = tramcar.get("arrested")
+        result.peak_rope_force = tramcar.get("peakRopeForce")
+        result.arrest_time = tramcar.get("arrestTime")
         return result
     finally:
         for s in slaves.values():
@@ -349,7 +470,8 @@ def plot(result: Result, path: Path) -> None:
     axes[-1].set_xlabel("time (s)")
     fig.suptitle(
         f"HoistRunaway: door reached at {result.door_velocity:.3f} m/s, "
-        f"braking distance {result.braking_distance:.3f} m (step {result.step * 1e3:g} ms)"
+        f"braking distance {result.braking_distance:.3f} m (step {result.step * 1e3:g} ms"
+        + (", FMI 3.0 FMUs)" if result.fmi_version == 3 else ")")
     )
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -357,26 +479,57 @@ def plot(result: Result, path: Path) -> None:
     plt.close(fig)
 
 
+def _shown(path: Path) -> str:
+    """`path` relative to the working directory when it lies below it."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--ssp", type=Path, default=DEFAULT_SSP, help="the SSP package (default: %(default)s)")
     ap.add_argument("--step", type=float, default=1e-3, help="communication step, s (default: %(default)s)")
     ap.add_argument("--stop-time", type=float, default=None, help="stop time, s (default: the SSD's)")
-    ap.add_argument("--csv", type=Path, default=DEFAULT_OUT / "hoist_runaway.csv")
-    ap.add_argument("--png", type=Path, default=DEFAULT_OUT / "hoist_runaway.png")
+    ap.add_argument("--csv", type=Path, default=None,
+                    help="default: target/hoist_runaway/hoist_runaway.csv (fmi3/hoist_runaway.csv with --fmi-version 3)")
+    ap.add_argument("--png", type=Path, default=None,
+                    help="default: target/hoist_runaway/hoist_runaway.png (fmi3/hoist_runaway.png with --fmi-version 3)")
+    ap.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                    help="2: the SSP's FMI 2.0 FMUs (default); 3: the FMI 3.0 FMUs of --fmi3-dir, "
+                         "with the SSP's scenario, connections and step")
+    ap.add_argument("--fmi3-dir", type=Path, default=DEFAULT_FMI3_DIR,
+                    help="where the FMI 3.0 FMUs are (default: %(default)s)")
     args = ap.parse_args()
+    out = DEFAULT_OUT if args.fmi_version == 2 else DEFAULT_OUT / "fmi3"
+    args.csv = args.csv or out / "hoist_runaway.csv"
+    args.png = args.png or out / "hoist_runaway.png"
     if not args.ssp.is_file():
         raise SystemExit(
             f"{args.ssp} does not exist: build it with `cargo run --release -p fmu -- --no-run` "
             "and `cargo run --release -p hoist --bin package-ssp`"
         )
-    r = run_coupled(args.ssp, step=args.step, stop_time=args.stop_time)
+    if args.fmi_version == 3:
+        missing = [p for p in (args.fmi3_dir / "TramcarBrake.fmu", args.fmi3_dir / "HoistWinch.fmu") if not p.is_file()]
+        if missing:
+            raise SystemExit(
+                f"{', '.join(map(str, missing))} missing: build them with `cargo run --release -p fmu -- --no-run` "
+                "and `cargo run --release -p hoist --bin package-fmu`"
+            )
+        print(f"FMI 3.0: {_shown(args.fmi3_dir / 'TramcarBrake.fmu')} and {_shown(args.fmi3_dir / 'HoistWinch.fmu')}, "
+              f"scenario of {_shown(args.ssp)}")
+    r = run_coupled(args.ssp, step=args.step, stop_time=args.stop_time, fmi_version=args.fmi_version,
+                    fmi3_dir=args.fmi3_dir)
     write_csv(r, args.csv)
     plot(r, args.png)
     print(f"rope failure at      {r.failure_time:g} s")
     if r.door_time is not None:
         print(f"door reached at      {r.door_time:.6f} s with {r.door_velocity:.6f} m/s")
     print(f"braking distance     {r.braking_distance:.6f} m")
+    if args.fmi_version == 3:
+        print(f"peak rope force      {r.peak_rope_force / 1000:.3f} kN")
+        print(f"arrest time          {r.arrest_time:.6f} s")
     print(f"arrested             {r.arrested}")
     print(f"wrote {args.csv} and {args.png}")
 

@@ -347,3 +347,89 @@ def test_hoist_readme_libcosim_snippet_prints_the_result(ssp, coupled):
     expected = f"braking distance {coupled.braking_distance:.3f} m, velocity 0.0 m/s, arrested: True"
     assert expected in proc.stdout, proc.stdout
     assert expected in section  # the README says what it prints
+
+
+# ---------------------------------------------------------------- the same system in FMI 3.0
+
+HOIST_FMU3 = FMU_DIR / "fmi3" / "HoistWinch.fmu"
+TRAMCAR_FMU3 = FMU_DIR / "fmi3" / "TramcarBrake.fmu"
+BUILD3 = "cargo run --release -p fmu -- --no-run` and `cargo run --release -p hoist --bin package-fmu"
+LINUX_BINARY = {2: "binaries/linux64/{}.so", 3: "binaries/x86_64-linux/{}.so"}
+
+
+def _need3(path: Path) -> Path:
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: build it with `{BUILD3}`", pytrace=False)
+    return path
+
+
+@pytest.fixture(scope="module")
+def coupled_fmi3(ssp):
+    """The FMI 3.0 system: examples/hoist_runaway.py's master over target/fmu/fmi3/*.fmu with
+    the SSD's scenario, connections and 1 ms step, recorded, until the car is arrested."""
+    # The FMI 3.0 FMUs must be the models in the SSP: one binary serves both standards, so
+    # each FMI 3.0 FMU carries the very binary of the FMI 2.0 FMU in the SSP.
+    with zipfile.ZipFile(ssp) as z:
+        for model in ("TramcarBrake", "HoistWinch"):
+            with zipfile.ZipFile(z.open(f"resources/{model}.fmu")) as fmu2, \
+                    zipfile.ZipFile(_need3({"TramcarBrake": TRAMCAR_FMU3, "HoistWinch": HOIST_FMU3}[model])) as fmu3:
+                assert fmu3.read(LINUX_BINARY[3].format(model)) == fmu2.read(LINUX_BINARY[2].format(model)), (
+                    f"fmi3/{model}.fmu is not the build of the SSP's {model}.fmu: rebuild with `{BUILD3}` "
+                    f"and `{BUILD}`"
+                )
+    return hoist_runaway.run_coupled(ssp, step=1e-3, until_arrested=True, fmi_version=3)
+
+
+def _bits(value):
+    """A float as its IEEE 754 bits (so that -0.0 and 0.0 differ); other values as they are."""
+    import struct
+
+    return struct.pack("<d", value).hex() if isinstance(value, float) else value
+
+
+def test_fmi3_system_gives_the_fmi2_arrest_bit_for_bit(coupled, coupled_fmi3):
+    """The FMI 3.0 Co-Simulation without Event Mode and early return is the FMI 2.0 step: the
+    arrest of the FMI 3.0 system equals the FMI 2.0 system's to the bit -- the figures and every
+    recorded variable at every communication point."""
+    assert coupled_fmi3.fmi_version == 3 and coupled.fmi_version == 2
+    assert coupled_fmi3.arrested and coupled.arrested
+    figures = ["braking_distance", "peak_rope_force", "arrest_time", "door_time", "door_velocity",
+               "failure_time", "arrested"]
+    for name in figures:
+        assert _bits(getattr(coupled_fmi3, name)) == _bits(getattr(coupled, name)), (
+            f"{name}: FMI 3.0 {getattr(coupled_fmi3, name)!r}, FMI 2.0 {getattr(coupled, name)!r}"
+        )
+    assert coupled.braking_distance > 1.0 and coupled.peak_rope_force > 0.0 and coupled.arrest_time > 0.0
+    # TramcarBrake's own peak (between the samples too) agrees with what the master recorded
+    peak_sampled = max(coupled_fmi3.columns["ropeForce"])
+    assert peak_sampled <= coupled_fmi3.peak_rope_force == pytest.approx(peak_sampled, rel=1e-3)
+    assert coupled_fmi3.time == coupled.time and len(coupled.time) > 10_000
+    assert list(coupled_fmi3.columns) == list(coupled.columns)
+    for col, values in coupled.columns.items():
+        differ = [i for i, (a, b) in enumerate(zip(coupled_fmi3.columns[col], values)) if _bits(a) != _bits(b)]
+        assert not differ, f"{col}: {len(differ)} samples differ, first at t = {coupled.time[differ[0]]}"
+
+
+def test_fmi3_example_prints_the_fmi2_figures(ssp, coupled, coupled_fmi3, tmp_path):
+    """`examples/hoist_runaway.py --fmi-version 3` (hoist/README.md) runs the FMI 3.0 FMUs and
+    prints the FMI 2.0 system's figures."""
+    csv_path, png_path = tmp_path / "run3.csv", tmp_path / "run3.png"
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "examples" / "hoist_runaway.py"), "--fmi-version", "3", "--ssp", str(ssp),
+         "--csv", str(csv_path), "--png", str(png_path)],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    out = proc.stdout
+    assert out.startswith("FMI 3.0: ") and "fmi3/TramcarBrake.fmu and " in out and "fmi3/HoistWinch.fmu," in out, out
+    assert f"door reached at      {coupled.door_time:.6f} s with {coupled.door_velocity:.6f} m/s" in out, out
+    assert f"braking distance     {coupled.braking_distance:.6f} m" in out, out
+    assert f"peak rope force      {coupled.peak_rope_force / 1000:.3f} kN" in out, out
+    assert f"arrest time          {coupled.arrest_time:.6f} s" in out, out
+    assert "arrested             True" in out, out
+    assert png_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # hoist/README.md shows this output
+    readme = (REPO / "hoist" / "README.md").read_text(encoding="utf-8")
+    assert "python3 examples/hoist_runaway.py --fmi-version 3" in readme
+    for line in out.splitlines()[1:-1]:  # without the paths of the first and the last line
+        assert line in readme, f"hoist/README.md does not show `{line}`"
