@@ -294,9 +294,12 @@ def run_final(
         raise ValueError(f"values has {values.shape[1]} columns for {len(names)} names")
     n = len(values)
     stops = np.array(np.broadcast_to(np.asarray(stop_times, dtype=float), (n,)))
-    parts = max(1, workers) * 16
-    chunk = chunk or int(min(2000, max(50, math.ceil(n / parts))))
-    bounds = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
+    def blocks(parts: int, largest: int) -> list[tuple[int, int]]:
+        size = chunk or int(min(largest, max(50, math.ceil(n / parts))))
+        return [(a, min(a + size, n)) for a in range(0, n, size)]
+
+    # 16 blocks per local worker (at most 2000 rows: a smooth progress bar)
+    bounds = blocks(max(1, workers) * 16, 2000)
     out = np.empty((n, len(FAST_OUTPUTS)))
     names = list(names)
 
@@ -312,6 +315,9 @@ def run_final(
         ref = FmuRef.from_file(ref_path, with_data=True)
         with Client(scheduler) as client:
             _ensure_module(client)
+            # 4 blocks per worker thread of the cluster: a Dask task costs more than a pool's
+            # (1250-row blocks made 2 workers 1.5x one, 5000-row blocks 1.7x; BENCHMARKS.md 5)
+            bounds = blocks(4 * max(1, sum(client.nthreads().values())), 50_000)
             [ref_future] = client.scatter([ref], broadcast=True)
             futures = [client.submit(run_final_chunk, ref_future, names, values[a:b], stops[a:b], pure=False)
                        for a, b in bounds]
