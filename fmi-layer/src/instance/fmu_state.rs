@@ -12,6 +12,32 @@ impl<M: Model, S: Standard> Instance<M, S> {
         }
     }
 
+    /// The capability of getting and setting FMU states.
+    fn can_get_and_set() -> Result<(), String> {
+        Self::require(
+            M::INFO.capabilities.can_get_and_set_fmu_state,
+            S::CAN_GET_AND_SET_FMU_STATE,
+        )
+    }
+
+    /// The capability of serializing FMU states.
+    fn can_serialize() -> Result<(), String> {
+        Self::require(
+            M::INFO.capabilities.can_serialize_fmu_state,
+            S::CAN_SERIALIZE_FMU_STATE,
+        )
+    }
+
+    /// The `FMUState*` argument, which must not be NULL.
+    fn pointer(state: Option<&mut FmuStateHandle>) -> Result<&mut FmuStateHandle, String> {
+        state.ok_or_else(|| {
+            format!(
+                "FMUstate is NULL (a pointer to an {} is required)",
+                S::FMU_STATE_TYPE
+            )
+        })
+    }
+
     pub(super) fn known(&self, handle: FmuStateHandle) -> Result<&Snapshot<M, S>, String> {
         if handle == 0 {
             return Err("FMUstate is NULL".into());
@@ -53,16 +79,8 @@ impl<M: Model, S: Standard> Instance<M, S> {
         state: Option<&mut FmuStateHandle>,
     ) -> Status {
         self.run(call, String::new, |inst| {
-            Self::require(
-                M::INFO.capabilities.can_get_and_set_fmu_state,
-                S::CAN_GET_AND_SET_FMU_STATE,
-            )?;
-            let handle = state.ok_or_else(|| {
-                format!(
-                    "FMUstate is NULL (a pointer to an {} is required)",
-                    S::FMU_STATE_TYPE
-                )
-            })?;
+            Self::can_get_and_set()?;
+            let handle = Self::pointer(state)?;
             let snapshot = inst.now.clone();
             inst.store(handle, snapshot)?;
             Ok(Done::Ok)
@@ -75,10 +93,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("FMUstate = {state:#x}"),
             |inst| {
-                Self::require(
-                    M::INFO.capabilities.can_get_and_set_fmu_state,
-                    S::CAN_GET_AND_SET_FMU_STATE,
-                )?;
+                Self::can_get_and_set()?;
                 inst.now = inst.known(state)?.clone();
                 inst.probe = None;
                 Ok(Done::Ok)
@@ -93,16 +108,8 @@ impl<M: Model, S: Standard> Instance<M, S> {
         state: Option<&mut FmuStateHandle>,
     ) -> Status {
         self.run(call, String::new, |inst| {
-            Self::require(
-                M::INFO.capabilities.can_get_and_set_fmu_state,
-                S::CAN_GET_AND_SET_FMU_STATE,
-            )?;
-            let handle = state.ok_or_else(|| {
-                format!(
-                    "FMUstate is NULL (a pointer to an {} is required)",
-                    S::FMU_STATE_TYPE
-                )
-            })?;
+            Self::can_get_and_set()?;
+            let handle = Self::pointer(state)?;
             if *handle != 0 {
                 inst.known(*handle)?;
                 inst.saved.remove(handle);
@@ -123,10 +130,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("FMUstate = {state:#x}"),
             |inst| {
-                Self::require(
-                    M::INFO.capabilities.can_serialize_fmu_state,
-                    S::CAN_SERIALIZE_FMU_STATE,
-                )?;
+                Self::can_serialize()?;
                 let size = size.ok_or("size is NULL")?;
                 *size = serialize::serialize(inst.known(state)?).len();
                 Ok(Done::Ok)
@@ -146,10 +150,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("FMUstate = {state:#x}, size = {size:?}"),
             |inst| {
-                Self::require(
-                    M::INFO.capabilities.can_serialize_fmu_state,
-                    S::CAN_SERIALIZE_FMU_STATE,
-                )?;
+                Self::can_serialize()?;
                 let bytes = serialize::serialize(inst.known(state)?);
                 let out = out.ok_or("serializedState[] is NULL")?;
                 if out.len() != bytes.len() {
@@ -177,13 +178,9 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("size = {:?}", bytes.map(|b| b.len())),
             |inst| {
-                Self::require(
-                    M::INFO.capabilities.can_serialize_fmu_state,
-                    S::CAN_SERIALIZE_FMU_STATE,
-                )?;
+                Self::can_serialize()?;
                 let bytes = bytes.ok_or("serializedState[] is NULL")?;
-                let handle =
-                    state.ok_or_else(|| format!("FMUstate is NULL (a pointer to an {} is required)", S::FMU_STATE_TYPE))?;
+                let handle = Self::pointer(state)?;
                 let snapshot = serialize::deserialize::<M, S::State>(bytes)
                     .map_err(|e| format!("serialized state refused: {e}"))?;
                 if snapshot.interface != inst.interface {
