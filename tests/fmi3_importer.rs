@@ -6,7 +6,7 @@
 
 mod common;
 
-use std::io::{Cursor, Write};
+use std::io::Cursor;
 
 use common::{library_path, messages, unique_name, GUID, MODEL_INFO};
 use fmi::fmi2::import::Fmi2Import;
@@ -16,18 +16,6 @@ use fmi::fmi3::{CoSimulation, Common, Fmi3Error, Fmi3Model, GetSet};
 use fmi::traits::FmiImport;
 use fmi::EventFlags;
 use tramcar_brake::generated::{self, vr, INSTANTIATION_TOKEN};
-
-/// A zip of `files` (stored, not compressed).
-fn zip_of(files: Vec<(String, Vec<u8>)>) -> Vec<u8> {
-    let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
-    let options =
-        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
-    for (name, data) in files {
-        zip.start_file(name, options).unwrap();
-        zip.write_all(&data).unwrap();
-    }
-    zip.finish().unwrap().into_inner()
-}
 
 /// The FMI 3.0 FMU assembled from the cdylib of this test run and `model_description`.
 fn assembled_fmu3(model_description: &str) -> Vec<u8> {
@@ -42,7 +30,7 @@ fn fmu3_zip(model_description: &str, so: Vec<u8>) -> Vec<u8> {
     let id = MODEL_INFO.model_identifier;
     let folder = fmi::fmi3::platform_folder(std::env::consts::OS, std::env::consts::ARCH)
         .expect("an FMI 3.0 platform");
-    zip_of(vec![
+    common::zip_of(vec![
         (
             "modelDescription.xml".to_string(),
             model_description.as_bytes().to_vec(),
@@ -50,25 +38,6 @@ fn fmu3_zip(model_description: &str, so: Vec<u8>) -> Vec<u8> {
         (
             format!("binaries/{folder}/{id}.{}", std::env::consts::DLL_EXTENSION),
             so,
-        ),
-    ])
-}
-
-/// The FMI 2.0 FMU assembled as tests/fmi_importer.rs does.
-fn assembled_fmu2() -> Vec<u8> {
-    let id = MODEL_INFO.model_identifier;
-    zip_of(vec![
-        (
-            "modelDescription.xml".to_string(),
-            generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
-        ),
-        (
-            format!(
-                "binaries/{}/{id}.{}",
-                common::fmi2_platform().expect("an FMI 2.0 platform"),
-                std::env::consts::DLL_EXTENSION
-            ),
-            std::fs::read(library_path()).expect("read the cdylib"),
         ),
     ])
 }
@@ -219,7 +188,8 @@ fn import2() -> Fmi2Import {
             }
         }
     }
-    fmi::import::new::<_, Fmi2Import>(Cursor::new(assembled_fmu2())).expect("import the FMU")
+    fmi::import::new::<_, Fmi2Import>(Cursor::new(common::assembled_fmu2()))
+        .expect("import the FMU")
 }
 
 fn float64(inst: &mut InstanceCS, vr: u32) -> f64 {

@@ -4,46 +4,14 @@
 
 mod common;
 
-use std::io::{Cursor, Write};
+use std::io::Cursor;
 
-use common::{library_path, messages, unique_name, GUID, MODEL_INFO};
+use common::{messages, unique_name, GUID};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, Instance, ModelExchange};
 use fmi::fmi2::Fmi2Error;
 use fmi::traits::{FmiImport, FmiStatus};
 use fmi::{EventFlags, CS, ME};
-use tramcar_brake::generated;
-
-/// The FMU assembled from the cdylib of this test run and the generated modelDescription.xml.
-fn assembled_fmu() -> Vec<u8> {
-    let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
-    let options =
-        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
-    let id = MODEL_INFO.model_identifier;
-    let so = std::fs::read(library_path()).expect("read the cdylib");
-    for (name, data) in [
-        (
-            "modelDescription.xml".to_string(),
-            generated::MODEL_DESCRIPTION.as_bytes().to_vec(),
-        ),
-        (
-            format!(
-                "binaries/{}/{id}.{}",
-                common::fmi2_platform().expect("an FMI 2.0 platform"),
-                std::env::consts::DLL_EXTENSION
-            ),
-            so,
-        ),
-        (
-            "documentation/index.html".to_string(),
-            generated::DOCUMENTATION_HTML.as_bytes().to_vec(),
-        ),
-    ] {
-        zip.start_file(name, options).unwrap();
-        zip.write_all(&data).unwrap();
-    }
-    zip.finish().unwrap().into_inner()
-}
 
 /// The packaged FMU if it belongs to this build (same GUID), else the assembled one.
 fn import() -> Fmi2Import {
@@ -57,7 +25,8 @@ fn import() -> Fmi2Import {
             }
         }
     }
-    fmi::import::new::<_, Fmi2Import>(Cursor::new(assembled_fmu())).expect("import the FMU")
+    fmi::import::new::<_, Fmi2Import>(Cursor::new(common::assembled_fmu2()))
+        .expect("import the FMU")
 }
 
 fn vr(import: &Fmi2Import, name: &str) -> u32 {

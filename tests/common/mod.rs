@@ -41,6 +41,48 @@ pub fn fmi2_platform() -> Option<&'static str> {
     }
 }
 
+/// A zip archive (stored, no compression) of `files` (path inside, contents).
+pub fn zip_of(files: Vec<(String, Vec<u8>)>) -> Vec<u8> {
+    use std::io::Write;
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    for (name, data) in files {
+        zip.start_file(name, options).unwrap();
+        zip.write_all(&data).unwrap();
+    }
+    zip.finish().unwrap().into_inner()
+}
+
+/// The FMI 2.0 FMU assembled from the cdylib of this test run and the generated
+/// modelDescription.xml and documentation page (for the importer tests, when the packager has
+/// not built one for this build).
+pub fn assembled_fmu2() -> Vec<u8> {
+    let id = MODEL_INFO.model_identifier;
+    zip_of(vec![
+        (
+            "modelDescription.xml".to_string(),
+            tramcar_brake::generated::MODEL_DESCRIPTION
+                .as_bytes()
+                .to_vec(),
+        ),
+        (
+            format!(
+                "binaries/{}/{id}.{}",
+                fmi2_platform().expect("an FMI 2.0 platform"),
+                std::env::consts::DLL_EXTENSION
+            ),
+            std::fs::read(library_path()).expect("read the cdylib"),
+        ),
+        (
+            "documentation/index.html".to_string(),
+            tramcar_brake::generated::DOCUMENTATION_HTML
+                .as_bytes()
+                .to_vec(),
+        ),
+    ])
+}
+
 /// The cdylib that cargo built for this test run: cargo writes it next to the test executable
 /// (`target/<profile>/deps/`; `cargo test` does not copy it up to `target/<profile>/`).
 pub fn library_path() -> PathBuf {
