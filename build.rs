@@ -1,7 +1,7 @@
 //! Generates everything that derives from the variable table (`src/variables.rs`):
 //! `OUT_DIR/modelDescription.xml` and `OUT_DIR/generated.rs` (the XML, its GUID, the
-//! documentation page, the README's variable table and one value-reference constant per
-//! variable), included by the library as `crate::generated`.
+//! documentation page, the variable table of docs/variables.md and one value-reference
+//! constant per variable), included by the library as `crate::generated`.
 
 #[path = "src/variables.rs"]
 mod variables;

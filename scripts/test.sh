@@ -12,9 +12,9 @@
 #   cargo clippy --workspace --all-targets -- -D warnings
 #   cargo test --workspace
 #   cargo bench --workspace --no-run
-#   cargo run --release -p fmu -- --no-run --check-readme
-#                    (writes target/fmu/TramcarBrake.fmu; fails if README.md's variable table
-#                     is not the generated one: refresh it with `-- --no-run --readme`)
+#   cargo run --release -p fmu -- --no-run --check-docs
+#                    (writes target/fmu/TramcarBrake.fmu; fails if docs/variables.md's table
+#                     is not the generated one: refresh it with `-- --no-run --docs`)
 #   valgrind --leak-check=full --error-exitcode=1 over tests/valgrind/driver.c, a C master that
 #                    drives 100 instances of the FMU's binary (needs cc and valgrind), and
 #                    tests/valgrind/driver3.c, its FMI 3.0 twin over the FMI 3.0 FMU's binary
@@ -107,8 +107,8 @@ step "cargo test --workspace"
 cargo test --workspace
 step "cargo bench --no-run (the benches compile; timings are never asserted)"
 cargo bench --workspace --no-run
-step "cargo run --release -p fmu -- --no-run --check-readme"
-cargo run --release -p fmu -- --no-run --check-readme
+step "cargo run --release -p fmu -- --no-run --check-docs"
+cargo run --release -p fmu -- --no-run --check-docs
 test -f target/fmu/TramcarBrake.fmu || { echo "target/fmu/TramcarBrake.fmu was not written" >&2; exit 1; }
 step "cargo run --release -p hoist --bin package-ssp (HoistWinch.fmu and HoistRunaway.ssp)"
 cargo run --release -p hoist --bin package-ssp

@@ -20,8 +20,8 @@
 
 mod crosscheck;
 mod package;
-mod readme;
 mod scenario;
+mod variables_page;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -41,9 +41,9 @@ _ref.opt and _in.csv, then runs the default scenario through the FMU.
 
 options:
   --no-run        package only, do not run the default scenario
-  --readme        rewrite the variable table of README.md (between
+  --docs          rewrite the variable table of docs/variables.md (between
                   <!-- variables:begin --> and <!-- variables:end -->)
-  --check-readme  fail if README.md's variable table is not the generated one
+  --check-docs    fail if docs/variables.md's table is not the generated one
   --log           run the scenario with the FMU's debug logging on (all categories)
   --platforms LIST  also pack the binaries of LIST: `all` or a comma-separated
                   list of win64, darwin64 (linux64, the host, is always packed);
@@ -55,8 +55,8 @@ options:
 #[derive(Debug, PartialEq)]
 struct Options {
     no_run: bool,
-    readme: bool,
-    check_readme: bool,
+    docs: bool,
+    check_docs: bool,
     log: bool,
     /// The platforms to pack (linux64 first, always).
     platforms: Vec<Platform>,
@@ -66,8 +66,8 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             no_run: false,
-            readme: false,
-            check_readme: false,
+            docs: false,
+            check_docs: false,
             log: false,
             platforms: vec![Platform::Linux64],
         }
@@ -80,8 +80,8 @@ fn parse_args(args: impl Iterator<Item = String>) -> Result<Option<Options>, Str
     while let Some(a) = args.next() {
         match a.as_str() {
             "--no-run" => o.no_run = true,
-            "--readme" => o.readme = true,
-            "--check-readme" => o.check_readme = true,
+            "--docs" => o.docs = true,
+            "--check-docs" => o.check_docs = true,
             "--log" => o.log = true,
             "--platforms" => {
                 let list = args
@@ -106,23 +106,17 @@ fn workspace_root() -> PathBuf {
 
 fn run(o: &Options) -> Result<(), String> {
     let root = workspace_root();
-    let readme_path = root.join("README.md");
-    if o.readme {
-        if readme::update(&readme_path, generated::VARIABLES_MARKDOWN)? {
-            println!("updated the variable table in {}", readme_path.display());
+    let page = root.join("docs").join("variables.md");
+    if o.docs {
+        if variables_page::update(&page, generated::VARIABLES_MARKDOWN)? {
+            println!("updated the variable table in {}", page.display());
         } else {
-            println!(
-                "{}: the variable table is up to date",
-                readme_path.display()
-            );
+            println!("{}: the variable table is up to date", page.display());
         }
     }
-    if o.check_readme {
-        readme::check(&readme_path, generated::VARIABLES_MARKDOWN)?;
-        println!(
-            "{}: the variable table is up to date",
-            readme_path.display()
-        );
+    if o.check_docs {
+        variables_page::check(&page, generated::VARIABLES_MARKDOWN)?;
+        println!("{}: the variable table is up to date", page.display());
     }
 
     fmu_platforms::setup(&root, &o.platforms)?;
@@ -225,8 +219,8 @@ mod tests {
     #[test]
     fn options_parse() {
         assert_eq!(args(&[]).unwrap(), Some(Options::default()));
-        let o = args(&["--no-run", "--readme", "--log"]).unwrap().unwrap();
-        assert!(o.no_run && o.readme && o.log && !o.check_readme);
+        let o = args(&["--no-run", "--docs", "--log"]).unwrap().unwrap();
+        assert!(o.no_run && o.docs && o.log && !o.check_docs);
         assert_eq!(args(&["--help"]).unwrap(), None);
         assert!(args(&["--bogus"]).unwrap_err().contains("--bogus"));
         let o = args(&["--platforms", "all", "--no-run"]).unwrap().unwrap();

@@ -1,5 +1,5 @@
 //! Documentation generated from the table: the FMU's `documentation/index.html` and the
-//! Markdown variable table of the README.
+//! Markdown variable table of the manual (docs/variables.md; hoist/README.md for HoistWinch).
 
 use crate::{Causality, ModelInfo, UnitDef, VarDef, VarType};
 use std::fmt::Write as _;
@@ -134,7 +134,7 @@ const CAUSALITY_ORDER: [Causality; 6] = [
     Causality::Independent,
 ];
 
-/// The Markdown table of every variable (for the README).
+/// The Markdown table of every variable (for docs/variables.md, or hoist/README.md).
 pub fn variables_markdown(vars: &[VarDef]) -> String {
     let cell = |s: &str| s.replace('|', "\\|");
     let mut s = String::new();

@@ -97,7 +97,7 @@ pub fn generated_rs(
         ),
         (
             "VARIABLES_MARKDOWN",
-            "The variable table as Markdown (for the README).",
+            "The variable table as Markdown (for docs/variables.md; HoistWinch's for hoist/README.md).",
             variables_markdown,
         ),
         (

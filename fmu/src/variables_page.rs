@@ -1,4 +1,4 @@
-//! The README's generated variable table, between two HTML-comment markers.
+//! The generated variable table of docs/variables.md, between two HTML-comment markers.
 
 use std::path::Path;
 
@@ -31,7 +31,7 @@ fn read(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
-/// Rewrites the table in the README at `path`; `Ok(true)` when the file changed.
+/// Rewrites the table in the page at `path`; `Ok(true)` when the file changed.
 pub fn update(path: &Path, table: &str) -> Result<bool, String> {
     let text = read(path)?;
     let new = with_table(&text, table).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -42,7 +42,7 @@ pub fn update(path: &Path, table: &str) -> Result<bool, String> {
     Ok(true)
 }
 
-/// Fails when the README's table is not the generated one.
+/// Fails when the page's table is not the generated one.
 pub fn check(path: &Path, table: &str) -> Result<(), String> {
     let text = read(path)?;
     let new = with_table(&text, table).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -50,7 +50,7 @@ pub fn check(path: &Path, table: &str) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "{}: the variable table is out of date; run `cargo run --release -p fmu -- --readme --no-run`",
+            "{}: the variable table is out of date; run `cargo run --release -p fmu -- --no-run --docs`",
             path.display()
         ))
     }
