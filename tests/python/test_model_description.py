@@ -14,7 +14,7 @@ import pytest
 
 from helpers import SPEC_DEFAULTS
 
-# docs/MODEL.md, section 8 and the README's variable table: (causality, type) of every variable the spec names.
+# docs/MODEL.md, section 8 and the variable table of docs/variables.md: (causality, type) of every variable the spec names.
 SPEC_VARIABLES = {
     **{
         name: ("parameter", "Real")

@@ -163,7 +163,7 @@ def _run(cmd: list[str], **kw) -> subprocess.CompletedProcess:
     return proc
 
 
-# The 75 functions of the FMI 3.0 headers: one binary exports both standards (README, FMI 3.0).
+# The 75 functions of the FMI 3.0 headers: one binary exports both standards (docs/fmi3.md).
 FMI3_FUNCTIONS = [
     line
     for line in (REPO / "tests" / "fmi3_functions.txt").read_text(encoding="utf-8").splitlines()
@@ -221,7 +221,7 @@ debian_tools = pytest.mark.skipif(
 def test_linux64_exports_exactly_the_fmi_functions_and_needs_glibc_2_34(model, fmi, tmp_path):
     path = _binary(model, "linux64", tmp_path, fmi)
     assert _elf_exports(path) == _expected_exports(model, tmp_path, fmi)
-    # the README's platform table: glibc 2.34 or later (the newest symbol version imported)
+    # the platform table of docs/platforms.md: glibc 2.34 or later (the newest symbol version imported)
     versions = re.findall(r"GLIBC_(\d+)\.(\d+)", _run([_tool("objdump", "linux64"), "-T", path]).stdout)
     assert max((int(a), int(b)) for a, b in versions) <= (2, 34), sorted(set(versions))
 
@@ -236,7 +236,7 @@ def test_win64_exports_exactly_the_fmi_functions_and_needs_no_mingw_runtime(mode
     assert not [d for d in imports if MINGW_RUNTIME.match(d)], f"MinGW runtime DLLs imported: {imports}"
     assert {d.lower() for d in imports} <= WINDOWS_SYSTEM_DLLS, (
         f"imports beyond the Windows system DLLs known to be on Windows 10: {imports} "
-        "(check them, then update WINDOWS_SYSTEM_DLLS and the README's platform table)"
+        "(check them, then update WINDOWS_SYSTEM_DLLS and the platform table of docs/platforms.md)"
     )
 
 
@@ -264,7 +264,7 @@ def test_darwin64_is_universal_links_only_libsystem_and_exports_exactly_the_fmi_
 @pytest.mark.parametrize("platform", EXTENSIONS)
 @pytest.mark.parametrize("model", FMUS)
 def test_fmi3_fmu_carries_the_fmi2_fmus_binary(model, platform, tmp_path):
-    """One binary, both standards (README, FMI 3.0): the FMI 3.0 FMU's binary of each platform
+    """One binary, both standards (docs/fmi3.md): the FMI 3.0 FMU's binary of each platform
     is the FMI 2.0 FMU's, byte for byte (so the checks above hold for both; and an FMI 3.0 FMU
     with a platform the FMI 2.0 one lacks, or the other way round, is a stale build)."""
     (tmp_path / "2").mkdir()

@@ -1,6 +1,6 @@
 """What the FMU refuses, and how it says so, through fmpy's FMU2Slave: fmi2Error (fmpy raises
 FMICallException carrying the status) plus a logger message that names the variable, the value
-and what is allowed (README, "What the FMU refuses"); and nothing is lost: the same instance,
+and what is allowed (docs/refusals.md); and nothing is lost: the same instance,
 driven on with well-formed calls, gives the reference result bit for bit."""
 
 from __future__ import annotations
