@@ -350,3 +350,137 @@ def _finish(fig, title: str, path: Path, top: float | None = None) -> Path:
     fig.suptitle(title, fontsize=10, x=0.02 if top else 0.5, ha="left" if top else "center")
     fig.tight_layout(rect=(0, 0, 1, top) if top else None)
     return _save(fig, path)
+
+
+# ---------------------------------------------------------------- the design tool (study/design.py)
+_WINDOW_ROWS = [
+    ("braking_distance_max", "worst braking\ndistance [m]", ("braking_distance_max", "braking_distance_min")),
+    ("peak_deceleration", "worst peak\ndeceleration [m/s²]", ("peak_deceleration_max",)),
+    ("rope_safety_factor", "smallest rope\nsafety factor", ("rope_safety_factor_min",)),
+]
+
+
+def design_window(panels: list[dict], limits: dict, xname: str, path: Path) -> Path:
+    """The design window: one column per discrete choice, three rows (worst braking distance, worst
+    peak deceleration, smallest rope safety factor over the envelope) against the continuous
+    design variable; limits dashed red with the forbidden side tinted, the feasible band(s) green,
+    the optimum a black line and star; a choice without a feasible band says so in red."""
+    n = len(panels)
+    cols = min(n, 3)
+    groups = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(3 * groups, cols, figsize=(4.3 * cols, 6.6 * groups), squeeze=False, sharex="col")
+    scale = 1e3 if max(abs(float(np.max(p["x"]))) for p in panels) >= 1e4 else 1.0
+    unit = f" [{'k' if scale == 1e3 else ''}N]" if "Preload" in xname or "Force" in xname else ""
+    for k, p in enumerate(panels):
+        g, c = divmod(k, cols)
+        x = p["x"] / scale
+        held = p["not_held"] == 0
+        for r, (key, label, names) in enumerate(_WINDOW_ROWS):
+            ax = axes[3 * g + r][c]
+            y = p[key]
+            ax.plot(x[held], y[held], "-", color="C0", lw=1.6)
+            if r == 0 and (~held).any():  # x where some car is not held: the curves mean nothing there
+                edges = np.concatenate([[x[0]], (x[1:] + x[:-1]) / 2, [x[-1]]])
+                for i in np.nonzero(~held)[0]:
+                    for rr in range(3):
+                        axes[3 * g + rr][c].axvspan(edges[i], edges[i + 1], color="0.6", alpha=0.35, lw=0,
+                                                    hatch="//")
+                i0, i1 = np.nonzero(~held)[0][[0, -1]]
+                if edges[i1 + 1] - edges[i0] > 0.15 * (x[-1] - x[0]):
+                    ax.text((edges[i0] + edges[i1 + 1]) / 2, 0.5, "car not held\nor rope out",
+                            transform=ax.get_xaxis_transform(), ha="center", va="center", fontsize=7, color="0.25")
+            if key == "braking_distance_max" and "braking_distance_min" in limits:
+                ax.plot(x[held], p["braking_distance_min"][held], "-", color="C0", lw=1.0, alpha=0.6)
+            finite = y[held & np.isfinite(y)]
+            top = float(np.max(finite)) if finite.size else 1.0
+            lims = [limits[nm] for nm in names if nm in limits]
+            if lims:
+                top = min(top, 2.2 * max(lims))
+            top = max(top, 1.15 * max(lims) if lims else top)
+            ax.set_ylim(0, top * 1.05)
+            for nm in names:
+                if nm in limits:
+                    v = limits[nm]
+                    ax.axhline(v, color="C3", ls="--", lw=1.2)
+                    upper = nm.endswith("_max")
+                    ax.text(0.99, v, f"limit {v:g} ", transform=ax.get_yaxis_transform(), ha="right",
+                            va="bottom" if upper else "top", fontsize=7, color="C3")
+            for a, b in p["bands"]:
+                ax.axvspan(a / scale, b / scale, color="#4daf4a", alpha=0.3, lw=0)
+            if r == 0:
+                for xe, why, side in p.get("band_ends", []):
+                    ax.annotate(f"{xe / scale:.4g}\n({why})", (xe / scale, 1.0), xycoords=("data", "axes fraction"),
+                                xytext=(0, -2), textcoords="offset points", ha="right" if side == "low" else "left",
+                                va="top", fontsize=6.5, color="#1a7a1a")
+            if p["optimum"] is not None:
+                xo = p["optimum"] / scale
+                ax.axvline(xo, color="k", lw=1.0)
+                at_chosen = p["chosen"] and p["chosen_x"] == p["optimum"]
+                ax.plot([xo], [np.interp(xo, x, y)], "*", color="k", ms=12 if at_chosen else 8,
+                        mfc="gold" if at_chosen else "k")
+            if p["chosen"] and p["chosen_x"] is not None and p["chosen_x"] != p["optimum"]:
+                xc = p["chosen_x"] / scale  # moved off the optimum by the reliability check
+                ax.axvline(xc, color="goldenrod", lw=1.2, ls="-.")
+                ax.plot([xc], [np.interp(xc, x, y)], "*", color="k", mfc="gold", ms=12)
+            ax.grid(alpha=0.3)
+            if c == 0:
+                ax.set_ylabel(label, fontsize=8)
+            if r == 0:
+                status = ("CHOSEN" if p["chosen"] else "window") if p["bands"] else "EMPTY WINDOW"
+                import textwrap
+
+                title = "\n".join(textwrap.wrap(p["title"], 34))
+                ax.set_title(f"{title}\n{status}", fontsize=8.5, color="k" if p["bands"] else "C3",
+                             fontweight="bold" if p["chosen"] or not p["bands"] else "normal")
+            if r == 2:
+                ax.set_xlabel(f"{xname}{unit}", fontsize=8)
+            if not p["bands"]:
+                ax.set_facecolor("#fbeaea")
+                if r == 1:
+                    ax.text(0.5, 0.2, "no value meets\nevery limit", transform=ax.transAxes, ha="center",
+                            va="center", fontsize=11, color="C3", fontweight="bold", alpha=0.8)
+    for k in range(n, groups * cols):
+        g, c = divmod(k, cols)
+        for r in range(3):
+            axes[3 * g + r][c].axis("off")
+    import textwrap
+
+    title = ("Design window, worst case over the envelope. Green: every limit met; red dashed: a limit; "
+             "black star: the choice's optimum; gold star: the chosen design")
+    return _finish(fig, "\n".join(textwrap.wrap(title, 58 * cols)), path,
+                   top=(0.93 if cols == 1 else 0.95) if groups == 1 else 0.975)
+
+
+def design_pareto(feasible: pd.DataFrame, limits: dict, path: Path, chosen_point=None, labels=None) -> Path:
+    """Worst braking distance against worst peak deceleration of the feasible designs (one colour
+    per discrete choice); the non-dominated ones (neither smaller in both) joined."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    if len(feasible):
+        for choice, grp in feasible.groupby("choice"):
+            ax.plot(grp["braking_distance_max"], grp["peak_deceleration_max"], "o", ms=4, alpha=0.6,
+                    label=(labels or {}).get(choice, f"choice {choice}"))
+        pts = feasible[["braking_distance_max", "peak_deceleration_max"]].to_numpy()
+        order = np.lexsort((pts[:, 1], pts[:, 0]))
+        front, best = [], np.inf
+        for i in order:
+            if pts[i, 1] < best:
+                front.append(pts[i])
+                best = pts[i, 1]
+        front = np.array(front)
+        ax.plot(front[:, 0], front[:, 1], "k-", lw=1.2, label="non-dominated")
+        if chosen_point is not None:
+            ax.plot(*chosen_point, "*", color="k", mfc="gold", ms=14, label="chosen")
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no feasible design", transform=ax.transAxes, ha="center", va="center", fontsize=13,
+                color="C3")
+    if "braking_distance_max" in limits:
+        ax.axvline(limits["braking_distance_max"], color="C3", ls="--", lw=1)
+    if "peak_deceleration_max" in limits:
+        ax.axhline(limits["peak_deceleration_max"], color="C3", ls="--", lw=1)
+    ax.set_xlabel("worst braking distance over the envelope [m]")
+    ax.set_ylabel("worst peak deceleration [m/s²]")
+    ax.set_title("Feasible designs: distance against deceleration", fontsize=10)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)

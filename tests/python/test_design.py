@@ -1,0 +1,264 @@
+"""The design tool (study/design.py): from an envelope of cars and limits to the device, through the FMU.
+
+- a case with a closed-form answer (one car, impact at the door, only the braking-distance limit,
+  minimise the peak deceleration): the tool's preload is the closed form's (docs/MODEL.md 7.3) within
+  about 1 %, meets the limit in the simulation and lies within 0.5 % of a bisection on the simulation;
+  on the way, the monotonicity the physics suggests (distance falls, deceleration rises with the
+  preload) is checked on the tool's own scan;
+- an infeasible config is reported infeasible, naming both conflicting limits and both cars;
+- the chosen design meets every limit on the finer envelope (run again here, independently), and
+  best.toml loads into reliability.py unchanged and into paper_study.py's --set;
+- the optimum agrees with an exhaustive grid within 0.5 % (two counts x two catalogue ropes);
+- the [reliability] check rejects a design at the edge of the window and a method that
+  reliability.py does not have yet fails with a clear message.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from helpers import REPO, Params
+
+STUDY = REPO / "study"
+sys.path.insert(0, str(STUDY))
+
+import design  # noqa: E402
+import tramcar_reliability as rel  # noqa: E402
+from tramcar_runs import run_final, start_values_of  # noqa: E402
+
+
+def _run(tmp_path, fmu_path, text, *extra, name="config.toml"):
+    cfg = tmp_path / name
+    cfg.write_text(text)
+    out = tmp_path / "out"
+    args = design.parse_args(["--config", str(cfg), "--out", str(out), "--workers", "1", "--no-progress",
+                              "--fmu", str(fmu_path), *extra])
+    return design.run(args), out
+
+
+CAR = {"tramcar.mass": 4000.0, "tramcar.initialVelocity": 6.0}
+S_MAX = 3.0
+CLOSED_FORM = f"""
+[envelope]
+"tramcar.mass" = [{CAR['tramcar.mass']}]
+"tramcar.initialVelocity" = [{CAR['tramcar.initialVelocity']}]
+[parameters]
+"tramcar.startPosition" = 0.0
+[design]
+"absorber.springPreload" = {{low = 10000.0, high = 80000.0}}
+[limits]
+braking_distance_max = {S_MAX}
+[objective]
+minimize = "peakDeceleration"
+"""
+
+
+def _sim(fmu_path, preloads):
+    names = ["tramcar.mass", "tramcar.initialVelocity", "tramcar.startPosition", "absorber.springPreload"]
+    rows = [[CAR["tramcar.mass"], CAR["tramcar.initialVelocity"], 0.0, p] for p in np.atleast_1d(preloads)]
+    return run_final(fmu_path, names, rows, 10.0, workers=1, progress=False)
+
+
+def test_closed_form_case_smallest_preload_that_meets_the_distance(fmu_path, tmp_path):
+    from scipy.optimize import bisect, brentq
+
+    res, out = _run(tmp_path, fmu_path, CLOSED_FORM, "--no-figures")
+    s = res["summary"]
+    assert s["feasible"] and s["chosen"]["binding_limit"] == "braking_distance_max"
+    fp = s["chosen"]["parameters"]["absorber.springPreload"]
+
+    # The physics the tool could lean on, checked on its own scan: distance falls, deceleration rises.
+    scan = pd.read_csv(out / "designs.csv")
+    scan = scan[(scan["stage"] == "scan") & (scan["cars_not_held_or_rope_out"] == 0)]
+    scan = scan.sort_values("absorber.springPreload")
+    assert len(scan) >= 10
+    assert (np.diff(scan["braking_distance_max"]) < 0).all()
+    assert (np.diff(scan["peak_deceleration_max"]) > 0).all()
+
+    # docs/MODEL.md 7.3, from the spec's closed form (helpers.Params), solved for the preload.
+    nominal = start_values_of(fmu_path)
+
+    def closed(p):
+        return Params.from_values({**nominal, **CAR, "absorber.springPreload": p}).estimated_braking_distance() - S_MAX
+
+    fp_closed = brentq(closed, 12000.0, 80000.0, xtol=1e-6)
+    assert abs(fp - fp_closed) / fp_closed < 0.01, (fp, fp_closed)
+
+    # The simulation: the tool's design meets the limit, and a bisection on the simulation agrees.
+    assert _sim(fmu_path, fp)["brakingDistance"].iloc[0] <= S_MAX
+    fp_bisect = bisect(lambda p: _sim(fmu_path, p)["brakingDistance"].iloc[0] - S_MAX, 10000.0, 80000.0, xtol=1e-3)
+    assert abs(fp - fp_bisect) / fp_bisect < 0.005, (fp, fp_bisect)
+    assert fp >= fp_bisect - 1e-3  # on the feasible side of the limit
+
+
+INFEASIBLE = """
+[envelope]
+"tramcar.mass" = [1000.0, 5500.0]
+"tramcar.initialVelocity" = [7.0]
+[design]
+"absorber.count" = [2]
+"absorber.springPreload" = {low = 10000.0, high = 60000.0}
+[limits]
+braking_distance_max = 8.0
+peak_deceleration_max = 84.0
+[objective]
+minimize = "peakDeceleration"
+"""
+
+
+def test_an_infeasible_config_names_both_limits_and_both_cars(fmu_path, tmp_path):
+    # Two absorbers need about 28 kN of preload to stop the 5.5 t car in 8 m; the 1 t car then
+    # gets some 86 m/s2, above the 84 allowed: the window is empty.
+    res, out = _run(tmp_path, fmu_path, INFEASIBLE)
+    s = res["summary"]
+    assert not s["feasible"] and res["chosen"] is None
+    assert not (out / "best.toml").exists()
+    pair = [c for c in s["conflicts"] if set(c["limits"]) == {"braking_distance_max", "peak_deceleration_max"}]
+    assert len(pair) == 1, s["conflicts"]
+    cars = {c["limits"][i]: car for i, car in enumerate(pair[0]["cars"]) for c in pair}
+    assert cars["braking_distance_max"]["tramcar.mass"] == 5500.0
+    assert cars["peak_deceleration_max"]["tramcar.mass"] == 1000.0
+    # the ranges each limit alone allows do not meet
+    alone = pair[0]["meets_alone"]
+    assert alone["peak_deceleration_max"][1] < alone["braking_distance_max"][0]
+    lv = s["least_violating"]
+    assert lv["min_relative_margin"] < 0
+    report = (out / "report.md").read_text()
+    assert "No feasible design" in report
+    assert "**braking_distance_max** and **peak_deceleration_max** conflict" in report
+    assert "m = 1000 kg" in report and "m = 5500 kg" in report
+    assert "Least-violating design" in report
+    assert (out / "window.png").stat().st_size > 10_000 and (out / "pareto.png").is_file()
+
+
+SMALL = """
+[envelope]
+"tramcar.mass" = [1000.0, 5500.0]
+"tramcar.initialVelocity" = {low = 5.0, high = 7.0, points = 2}
+[design]
+"absorber.count" = [2, 4]
+"absorber.springPreload" = {low = 12000.0, high = 40000.0}  # below 12 kN some runs rock for long
+[[ropes]]
+name = "18 mm 6x19"
+"rope.axialStiffness" = 12.75e6
+"rope.breakingForce" = 180000.0
+"rope.linearDensity" = 1.2
+[[ropes]]
+name = "22 mm 6x19"
+"rope.axialStiffness" = 19.0e6
+"rope.breakingForce" = 270000.0
+"rope.linearDensity" = 1.8
+[limits]
+braking_distance_max = 8.0
+peak_deceleration_max = 160.0
+rope_safety_factor_min = 3.0
+plate_temperature_rise_max = 150.0
+[objective]
+minimize = "peakDeceleration"
+"""
+
+
+def test_chosen_design_meets_every_limit_on_the_finer_envelope_and_best_toml_loads(fmu_path, tmp_path):
+    import paper_study
+    import reliability
+
+    res, out = _run(tmp_path, fmu_path, SMALL, "--no-figures")
+    s = res["summary"]
+    assert s["feasible"]
+    best = s["chosen"]["parameters"]
+    # The finer envelope: twice the points of every continuous axis, the corners kept.
+    fine = s["fine_envelope"]
+    assert fine["tramcar.initialVelocity"] == [5.0, 7.0, 5.0, 7.0][:2] or len(fine["tramcar.initialVelocity"]) == 4
+    assert min(fine["tramcar.mass"]) == 1000.0 and max(fine["tramcar.mass"]) == 5500.0
+    assert len(fine["tramcar.mass"]) == 4 and len(fine["tramcar.initialVelocity"]) == 4
+    # Run the fine envelope again here, independently of the tool's bookkeeping.
+    cars = [(m, v) for m in fine["tramcar.mass"] for v in fine["tramcar.initialVelocity"]]
+    names = ["tramcar.mass", "tramcar.initialVelocity", *best]
+    r = run_final(fmu_path, names, [[m, v, *best.values()] for m, v in cars], 10.0, workers=1, progress=False)
+    assert r["arrested"].all() and not r["rope.broken"].any() and not r["rope.exhausted"].any()
+    assert r["brakingDistance"].max() <= 8.0
+    assert r["peakDeceleration"].max() <= 160.0
+    assert (best["rope.breakingForce"] / r["peakRopeForce"]).min() >= 3.0
+    assert (r["absorber.plateTemperature"] - 293.15).max() <= 150.0
+    assert abs(r["peakDeceleration"].max() - s["chosen"]["objective_fine"]) < 1e-9
+
+    # best.toml unchanged as reliability.py's config: the same parameters, and it runs.
+    text = (out / "best.toml").read_text()
+    config = rel.load_config(out / "best.toml", start_values_of(fmu_path))
+    assert config.parameters == {k: float(v) for k, v in best.items()}
+    rr = reliability.run(reliability.parse_args(["--config", str(out / "best.toml"), "--samples", "20", "--out",
+                                                 str(tmp_path / "rel"), "--workers", "1", "--no-progress",
+                                                 "--no-figures", "--fmu", str(fmu_path)]))
+    assert len(rr["samples"]) == 20
+    # and its --set line as paper_study.py's arguments
+    set_line = next(line for line in text.splitlines() if "--set" in line).lstrip("# ").split()
+    args = paper_study.parse_args(["--out", str(tmp_path / "p"), *set_line])
+    assert paper_study._parse_set(args.set) == {k: float(v) for k, v in best.items()}
+
+
+def test_optimum_agrees_with_an_exhaustive_grid(fmu_path, tmp_path):
+    res, out = _run(tmp_path, fmu_path, SMALL, "--exhaustive", "201")
+    s = res["summary"]
+    e = s["exhaustive"]
+    assert s["feasible"] and e["best_objective"] is not None
+    # The tool's optimum is no worse than the grid's best (minimise) and within 0.5 % of it.
+    assert s["chosen"]["objective"] <= e["best_objective"] * (1 + 1e-12)
+    assert abs(e["relative_difference"]) < 0.005
+    # the choice is the grid's (4 absorbers: 2 cannot keep the rope's safety factor with the 18 mm
+    # rope; the stiffer 22 mm rope raises the deceleration)
+    assert s["chosen"]["parameters"]["absorber.count"] == e["best_design"]["absorber.count"]
+    assert s["chosen"]["parameters"]["rope.breakingForce"] == e["best_design"]["rope.breakingForce"]
+    assert s["runs"] - e["runs"] < e["runs"] / 4  # the search costs far less than the grid
+    designs = pd.read_csv(out / "designs.csv")
+    for col in ("absorber.count", "absorber.springPreload", "braking_distance_max", "braking_distance_max_car",
+                "margin_rope_safety_factor_min", "feasible", "objective", "rope"):
+        assert col in designs.columns
+    assert set(designs["rope"]) == {"18 mm 6x19", "22 mm 6x19"}
+
+
+RELIABLE = CLOSED_FORM + """
+[reliability]
+p_max = 0.1
+criterion = "estimate"
+samples = 200
+seed = 5
+distributions = {"absorber.frictionCoefficient" = {kind = "normal", rel_std = 0.03}}
+"""
+
+
+def test_reliability_check_rejects_the_edge_of_the_window(fmu_path, tmp_path):
+    res, out = _run(tmp_path, fmu_path, RELIABLE, "--no-figures")
+    s = res["summary"]
+    checks = s["reliability_checks"]
+    # At the edge the worst car's distance is the limit: about half of the scattered runs exceed it.
+    assert checks[0]["passes"] is False and checks[0]["probability"] > 0.3
+    assert checks[-1]["passes"] is True and checks[-1]["probability"] <= 0.1
+    assert s["feasible"]
+    assert s["chosen"]["parameters"]["absorber.springPreload"] > s["windows"][0]["best"]["absorber.springPreload"]
+    assert (out / "reliability" / "check1" / "probabilities.csv").is_file()
+
+
+def test_an_unknown_method_fails_clearly_and_json_equals_toml(fmu_path, tmp_path):
+    bad = RELIABLE.replace('criterion = "estimate"', 'method = "form"')
+    if design.reliability_supports("form"):
+        pytest.skip("reliability.py has --method (issue 22): the pass-through is exercised by the mc test")
+    with pytest.raises(SystemExit, match="method = 'form' needs reliability.py --method"):
+        _run(tmp_path, fmu_path, bad)
+    import tomllib
+
+    nominal = start_values_of(fmu_path)
+    a = design.config_from_dict(tomllib.loads(SMALL), nominal)
+    (tmp_path / "c.json").write_text(json.dumps(tomllib.loads(SMALL)))
+    b = design.load_config(tmp_path / "c.json", nominal)
+    assert a.discrete == b.discrete and a.continuous == b.continuous and a.limits == b.limits
+    with pytest.raises(ValueError, match="not a parameter of the FMU"):
+        design.config_from_dict({"design": {"absorber.colour": [1, 2]}}, nominal)
+    with pytest.raises(ValueError, match="unknown \\[limits\\]"):
+        design.config_from_dict({"design": {"absorber.count": [2]}, "limits": {"speed_max": 1}}, nominal)
+    assert math.isclose(design.refined(design.Axis("x", np.array([1.0, 3.0]), None), nominal)[1], 1 + 2 / 3)
