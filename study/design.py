@@ -80,7 +80,7 @@ class DesignConfig:
     stop_time: float = 10.0
     scan_points: int = 17
     xtol: float = 1e-6  # of the continuous range, for brentq / minimize_scalar
-    pool_min: int = 400  # batches with fewer runs go in this process (a pool costs ~0.5 s to start)
+    pool_min: int = 4000  # batches with fewer runs go in this process (a pool costs ~1 s to start)
     max_fallbacks: int = 20
     raw: dict = field(default_factory=dict)
 
@@ -177,7 +177,7 @@ def config_from_dict(raw: dict, nominal: dict) -> DesignConfig:
     cfg = DesignConfig(envelope=envelope, discrete=discrete, continuous=continuous, parameters=params, limits=lim,
                        objective=output, sense=sense, reliability=raw.get("reliability"),
                        stop_time=float(run.get("stop_time", 10.0)), scan_points=int(run.get("scan_points", 17)),
-                       pool_min=int(run.get("pool_min", 400)), raw=raw)
+                       pool_min=int(run.get("pool_min", 4000)), raw=raw)
     if cfg.scan_points < 3:
         raise ValueError("[run] scan_points must be >= 3")
     if cfg.reliability is not None:

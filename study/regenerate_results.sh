@@ -8,6 +8,8 @@
 # 2. the reliability study of study/reliability_example.toml, 100,000 samples, with --sobol
 #                                                            -> study/results/reliability/
 #    (its samples.csv, ~25 MB, is not committed: .gitignore)
+# 3. the design tool's two examples                        -> study/results/design/, design_6t/
+#    (design_6t's reliability checks keep their tables and reports only: .gitignore)
 #
 # Needs target/fmu/TramcarBrake.fmu (cargo run --release -p fmu -- --no-run) and the repository's
 # .venv (scripts/test.sh creates it, or: python3 -m venv .venv &&
@@ -19,3 +21,5 @@ PY=.venv/bin/python
 "$PY" study/paper_study.py --out study/results --samples 200
 "$PY" study/reliability.py --config study/reliability_example.toml --samples 100000 --sobol \
     --out study/results/reliability
+"$PY" study/design.py --config study/design_example.toml --out study/results/design
+"$PY" study/design.py --config study/design_example_6t.toml --out study/results/design_6t
