@@ -174,6 +174,9 @@ def config_from_dict(raw: dict, nominal: dict) -> DesignConfig:
     if output not in FAST_OUTPUTS:
         raise ValueError(f"[objective] {output!r} is not an output of the fast path ({', '.join(FAST_OUTPUTS)})")
     run = raw.get("run", {})
+    unknown = set(run) - {"stop_time", "scan_points", "pool_min"}
+    if unknown:
+        raise ValueError(f"unknown [run] keys: {', '.join(sorted(unknown))} (stop_time, scan_points, pool_min)")
     cfg = DesignConfig(envelope=envelope, discrete=discrete, continuous=continuous, parameters=params, limits=lim,
                        objective=output, sense=sense, reliability=raw.get("reliability"),
                        stop_time=float(run.get("stop_time", 10.0)), scan_points=int(run.get("scan_points", 17)),
@@ -573,6 +576,27 @@ def check_reliability(cfg: DesignConfig, design: dict, car: dict, out: Path, fmu
 
 
 # ---------------------------------------------------------------- infeasibility
+def limit_range(ev: Evaluator, cfg: DesignConfig, combo: dict, ci: int, name: str, xs: np.ndarray,
+                mask: np.ndarray, limit: str, cars) -> list[float]:
+    """Where one limit alone is met along the continuous variable: from its first to its last scan
+    point that meets it, each end moved to the limit's own crossing (brentq on its margin) when the
+    neighbouring scan point does not meet it."""
+    from scipy.optimize import brentq
+
+    xtol = cfg.xtol * (xs[-1] - xs[0])
+    meta = [_meta(ci, combo, "refine")]
+
+    def m(x):
+        v = ev.evaluate([params_of(combo, {name: float(x)})], cars, "coarse", meta)[0]["margins"][limit]
+        return v if math.isfinite(v) else 1.0
+
+    idx = np.nonzero(mask)[0]
+    lo_k, hi_k = int(idx[0]), int(idx[-1])
+    lo = brentq(m, xs[lo_k - 1], xs[lo_k], xtol=xtol) if lo_k > 0 else float(xs[0])
+    hi = brentq(m, xs[hi_k], xs[hi_k + 1], xtol=xtol) if hi_k < len(xs) - 1 else float(xs[-1])
+    return [float(lo), float(hi)]
+
+
 def conflicts(cfg: DesignConfig, results: list[dict]) -> list[dict]:
     """Limits that no design meets together: for each discrete choice, the scan's designs that
     meet each limit alone; two limits conflict when each is met somewhere but never both at once.
@@ -588,17 +612,19 @@ def conflicts(cfg: DesignConfig, results: list[dict]) -> list[dict]:
         for n in names:
             if not meets[n].any():
                 k = int(np.argmax([s["margins"][n] for s in stats]))
-                found.append({"choice": res["choice"], "limits": [n], "design": res["x_of"](k),
+                found.append({"choice": res["choice"], "combo": combo_text(res["combo"]), "limits": [n],
+                              "design": res["x_of"](k),
                               "cars": [stats[k]["worst"][n]["car"]],
                               "amounts": {n: stats[k]["worst"][n]["margin"]}})
         for a, b in itertools.combinations(names, 2):
             if meets[a].any() and meets[b].any() and not (meets[a] & meets[b]).any():
                 k = int(np.argmax([min(s["margins"][a], s["margins"][b]) for s in stats]))
                 s = stats[k]
-                found.append({"choice": res["choice"], "limits": [a, b], "design": res["x_of"](k),
+                found.append({"choice": res["choice"], "combo": combo_text(res["combo"]), "limits": [a, b],
+                              "design": res["x_of"](k),
                               "cars": [s["worst"][a]["car"], s["worst"][b]["car"]],
                               "amounts": {a: s["worst"][a]["margin"], b: s["worst"][b]["margin"]},
-                              "meets_alone": {a: res["range_of"](meets[a]), b: res["range_of"](meets[b])}})
+                              "meets_alone": {a: res["range_of"](meets[a], a), b: res["range_of"](meets[b], b)}})
     return found
 
 
@@ -662,10 +688,11 @@ def run(args) -> dict:
         if res["xs"] is not None:
             xs_c = res["xs"]
             res["x_of"] = lambda k, xs_c=xs_c, combo=combo: params_of(combo, {cont[0]: float(xs_c[k])})
-            res["range_of"] = lambda mask, xs_c=xs_c: [float(xs_c[mask].min()), float(xs_c[mask].max())]
+            res["range_of"] = (lambda mask, limit, xs_c=xs_c, combo=combo, ci=ci:
+                               limit_range(ev, cfg, combo, ci, cont[0], xs_c, mask, limit, cars))
         else:
             res["x_of"] = lambda k, combo=combo: params_of(combo, {})
-            res["range_of"] = lambda mask: []
+            res["range_of"] = lambda mask, limit: []
         results.append(res)
     t_search = time.perf_counter() - t0
 
@@ -766,6 +793,7 @@ def write_outputs(args, cfg, nominal, fmu, out, ev, cars, fine_cars, results, ch
                   t_search, t_total) -> dict:
     import tramcar_figures as figs
 
+    conf = conflicts(cfg, results) if not chosen else []  # (its refinement runs go into designs.csv)
     designs = pd.DataFrame(ev.rows)
     designs.to_csv(out / "designs.csv", index=False, float_format=FLOAT)
     best = best_parameters(cfg, chosen, nominal) if chosen else None
@@ -777,13 +805,8 @@ def write_outputs(args, cfg, nominal, fmu, out, ev, cars, fine_cars, results, ch
         (out / "best.toml").write_text("\n".join(lines) + "\n")
     elif (out / "best.toml").exists():
         (out / "best.toml").unlink()
-    conf = conflicts(cfg, results) if not chosen else []
     least = None
     if not chosen:
-        allstats = [(s, r) for r in results for s in (r["stats"] or [])]
-        for r in results:
-            for c in r.get("candidates", []):
-                allstats.append((c["stats"], r))
         if designs.size:
             k = designs["min_relative_margin"].fillna(-np.inf).idxmax()
             least = designs.loc[k].to_dict()
@@ -804,7 +827,8 @@ def write_outputs(args, cfg, nominal, fmu, out, ev, cars, fine_cars, results, ch
                    "continuous": cfg.continuous},
         "limits": cfg.limits, "objective": {cfg.sense: cfg.objective},
         "feasible": chosen is not None,
-        "runs": ev.runs, "reliability_runs": ev.reliability_runs, "run_batches": ev.calls, "seconds": t_total, "search_seconds": t_search,
+        "runs": ev.runs, "reliability_runs": ev.reliability_runs, "run_batches": ev.calls, "seconds": t_total,
+        "search_seconds": t_search,
         "backend": f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers} local worker(s)",
         "designs_evaluated": len(designs),
         "windows": [{"choice": r["choice"], "combo": combo_text(r["combo"]),
@@ -858,6 +882,7 @@ def window_data(cfg, results, chosen) -> list[dict]:
             "peak_deceleration": np.array([p[1]["row"]["peak_deceleration_max"] for p in pts]),
             "rope_safety_factor": np.array([p[1]["row"]["rope_safety_factor_min"] for p in pts]),
             "not_held": np.array([p[1]["row"]["cars_not_held_or_rope_out"] for p in pts]),
+            "meets": {n: np.array([p[1]["margins"][n] >= 0 for p in pts]) for n in cfg.limits},
             "bands": r["bands"],
             "band_ends": _band_ends(r, name),
             "optimum": best["x"][name] if best else None,
@@ -950,10 +975,16 @@ def write_report(path: Path, args, cfg: DesignConfig, s: dict, chosen, nominal) 
                 L.append(f"- choice {c['choice']}: **{c['limits'][0]}** is met by no design (worst car "
                          f"{who}); the best design misses it: {amounts}.")
             else:
-                ranges = "; ".join(f"{k} alone is met for {cont[0] if cont else 'x'} in {v[0]:.6g} – {v[1]:.6g}"
-                                   for k, v in c.get("meets_alone", {}).items() if v)
-                L.append(f"- choice {c['choice']}: **{c['limits'][0]}** and **{c['limits'][1]}** conflict "
-                         f"(cars {who}): {ranges}. Where they come closest: {amounts or 'both met at a scan gap'}.")
+                alone = c.get("meets_alone", {})
+                ranges = "; ".join(f"{k} (car {_fmt_car(car)}) alone is met for `{cont[0] if cont else 'x'}` in "
+                                   f"{v[0]:.6g} – {v[1]:.6g}" for (k, v), car in zip(alone.items(), c["cars"]) if v)
+                gap = ""
+                if len(alone) == 2 and all(alone.values()):
+                    (ra, rb) = alone.values()
+                    width = max(ra[0] - rb[1], rb[0] - ra[1])
+                    gap = f": a gap of {width:.4g} in `{cont[0]}` between the two" if width > 0 and cont else ""
+                L.append(f"- choice {c['choice']} ({c.get('combo', '')}): **{c['limits'][0]}** and "
+                         f"**{c['limits'][1]}** conflict. {ranges}{gap}.")
         lv = s.get("least_violating")
         if lv:
             viol = ", ".join(f"{n} by {-lv[f'margin_{n}']:.4g} {LIMITS[n][2]}".rstrip() for n in cfg.limits
@@ -964,8 +995,8 @@ def write_report(path: Path, args, cfg: DesignConfig, s: dict, chosen, nominal) 
                      if lv.get("cars_not_held_or_rope_out") else "") + "."]
         L.append("")
     if s["fine_checks"]:
-        L += ["## Re-checks on the finer envelope", "", "| choice | design | objective | finer envelope | reliability |",
-              "|---|---|---|---|---|"]
+        L += ["## Re-checks on the finer envelope", "",
+              "| choice | design | objective | finer envelope | reliability |", "|---|---|---|---|---|"]
         for c in s["fine_checks"]:
             d = ", ".join(f"{k} = {c['design'][k]:.6g}" for k in cont) or "–"
             rr = c.get("reliability")

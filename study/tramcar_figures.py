@@ -368,7 +368,7 @@ def design_window(panels: list[dict], limits: dict, xname: str, path: Path) -> P
     n = len(panels)
     cols = min(n, 3)
     groups = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(3 * groups, cols, figsize=(4.3 * cols, 6.6 * groups), squeeze=False, sharex="col")
+    fig, axes = plt.subplots(3 * groups, cols, figsize=(4.3 * cols if cols > 1 else 5.6, 6.6 * groups), squeeze=False, sharex="col")
     scale = 1e3 if max(abs(float(np.max(p["x"]))) for p in panels) >= 1e4 else 1.0
     unit = f" [{'k' if scale == 1e3 else ''}N]" if "Preload" in xname or "Force" in xname else ""
     for k, p in enumerate(panels):
@@ -407,6 +407,10 @@ def design_window(panels: list[dict], limits: dict, xname: str, path: Path) -> P
                             va="bottom" if upper else "top", fontsize=7, color="C3")
             for a, b in p["bands"]:
                 ax.axvspan(a / scale, b / scale, color="#4daf4a", alpha=0.3, lw=0)
+            for nm in names:  # a strip at the foot: where this row's limit alone is met
+                if nm in p.get("meets", {}):
+                    ax.fill_between(x, 0, 0.05, where=p["meets"][nm], step="mid", color="#1b9e77",
+                                    transform=ax.get_xaxis_transform(), lw=0)
             if r == 0:
                 for xe, why, side in p.get("band_ends", []):
                     ax.annotate(f"{xe / scale:.4g}\n({why})", (xe / scale, 1.0), xycoords=("data", "axes fraction"),
@@ -445,10 +449,11 @@ def design_window(panels: list[dict], limits: dict, xname: str, path: Path) -> P
             axes[3 * g + r][c].axis("off")
     import textwrap
 
-    title = ("Design window, worst case over the envelope. Green: every limit met; red dashed: a limit; "
-             "black star: the choice's optimum; gold star: the chosen design")
-    return _finish(fig, "\n".join(textwrap.wrap(title, 58 * cols)), path,
-                   top=(0.93 if cols == 1 else 0.95) if groups == 1 else 0.975)
+    title = ("Design window, worst case over the envelope. Green band: every limit met; dark strip at a "
+             "panel's foot: that row's limit alone met; red dashed: a limit; black star: the choice's optimum; "
+             "gold star: the chosen design")
+    return _finish(fig, "\n".join(textwrap.wrap(title, 58 * cols if cols > 1 else 75)), path,
+                   top=0.95 if groups == 1 else 0.975)
 
 
 def design_pareto(feasible: pd.DataFrame, limits: dict, path: Path, chosen_point=None, labels=None) -> Path:

@@ -284,3 +284,28 @@ def test_two_continuous_variables_go_to_differential_evolution(fmu_path, tmp_pat
     ok = (r["brakingDistance"] <= S_MAX) & r["arrested"] & ~r["rope.exhausted"] & ~r["rope.broken"]
     grid_best = r.loc[ok, "peakDeceleration"].min()
     assert s["chosen"]["objective"] <= grid_best * 1.005, (s["chosen"]["objective"], grid_best)
+
+
+def test_a_design_that_fails_the_finer_envelope_gives_way_to_the_next_best(fmu_path, tmp_path, monkeypatch):
+    # Over these envelopes the worst car is always a corner, so the real finer envelope never
+    # catches a design out; here it is made to contain a heavier car (5% above the heaviest) to
+    # exercise the fall-back: the coarse optimum fails there, the report says so, and the tool
+    # moves to that choice's optimum on the finer envelope.
+    real = design.refined
+
+    def heavier(axis, nominal):
+        v = real(axis, nominal)
+        return np.append(v, 1.05 * v.max()) if axis.name == "tramcar.mass" else v
+
+    monkeypatch.setattr(design, "refined", heavier)
+    text = CLOSED_FORM.replace(f'"tramcar.mass" = [{CAR["tramcar.mass"]}]', '"tramcar.mass" = [3000.0, 4000.0]')
+    res, out = _run(tmp_path, fmu_path, text, "--no-figures")
+    s = res["summary"]
+    first, second = s["fine_checks"][0], s["fine_checks"][1]
+    assert first["fine_feasible"] is False and first["fine_binding_limit"] == "braking_distance_max"
+    assert second["fine_feasible"] is True
+    assert second["design"]["absorber.springPreload"] > first["design"]["absorber.springPreload"]
+    assert s["chosen"]["parameters"]["absorber.springPreload"] == second["design"]["absorber.springPreload"]
+    assert s["chosen"]["worst"]["braking_distance_max"]["car"]["tramcar.mass"] == 4200.0
+    assert s["chosen"]["margins"]["braking_distance_max"] >= 0
+    assert "fails braking_distance_max" in (out / "report.md").read_text()
