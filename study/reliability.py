@@ -6,10 +6,16 @@ one fmi2DoStep per run).
 
     python study/reliability.py --config FILE --samples N --out DIR [--seed S]
                                 [--scheduler ADDR] [--workers N] [--sobol]
+    python study/reliability.py --config FILE --method {form,sorm,is,subset} --out DIR
+                                [--runs-max N] [--cov-target X] [--seed S] ...
 
-Writes DIR/probabilities.csv, DIR/samples.csv, DIR/distributions.png, DIR/convergence.png,
-DIR/convergence.csv, DIR/report.md, DIR/summary.json and, with --sobol, DIR/sobol.csv,
-DIR/morris.csv, DIR/sobol.png. See study/README.md.
+--method mc (the default; crude Monte Carlo over --samples) writes DIR/probabilities.csv,
+DIR/samples.csv, DIR/distributions.png, DIR/convergence.png, DIR/convergence.csv, DIR/report.md,
+DIR/summary.json. --method form / sorm / is / subset (OpenTURNS, small probabilities) writes
+DIR/probabilities.csv (with the columns method, cov, runs, beta), DIR/design_points.csv and
+DIR/importance.png (form, sorm, is), DIR/convergence.csv and DIR/convergence.png (is, subset),
+DIR/report.md, DIR/summary.json. With --sobol also DIR/sobol.csv, DIR/morris.csv, DIR/sobol.png.
+See study/README.md.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -31,6 +38,7 @@ import pandas as pd  # noqa: E402
 import tramcar_analysis as an  # noqa: E402
 import tramcar_figures as figs  # noqa: E402
 import tramcar_reliability as rel  # noqa: E402
+from tramcar_rare import ASSUMPTIONS, COLUMNS, METHODS  # noqa: E402
 from tramcar_runs import run_final, start_values_of  # noqa: E402
 
 REPO = HERE.parent
@@ -47,7 +55,14 @@ PAPER_VELOCITIES = [3.0, 4.0, 5.0, 6.0, 7.0]
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", required=True, help="TOML (or .json) file: distributions, parameters, limits")
-    p.add_argument("--samples", type=int, required=True, help="Monte-Carlo samples")
+    p.add_argument("--method", choices=METHODS, default="mc",
+                   help="mc: crude Monte Carlo (default); form, sorm, is (importance sampling at the FORM design "
+                   "point), subset (subset simulation): OpenTURNS, for small probabilities")
+    p.add_argument("--samples", type=int, help="Monte-Carlo samples (required with --method mc)")
+    p.add_argument("--runs-max", type=int, default=20_000,
+                   help="FMU runs at most per estimate (form, sorm, is, subset; default 20000)")
+    p.add_argument("--cov-target", type=float, default=0.1,
+                   help="is and subset stop when the coefficient of variation reaches this (default 0.1)")
     p.add_argument("--out", required=True, help="output directory (created if missing)")
     p.add_argument("--seed", type=int, default=2016, help="random seed (default 2016)")
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler (default: local process pool)")
@@ -63,39 +78,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def cases(config: rel.Config, inputs: pd.DataFrame, nominal: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """The FMU parameters of every sample (names, values, stop times). A run-up length L becomes
-    tramcar.startPosition = -L, tramcar.initialVelocity = 0, and a stop time long enough to reach
-    the door (the closed-form approach time, only to choose the horizon) plus the run's stop time."""
-    n = len(inputs)
-    cols: dict[str, np.ndarray] = {k: np.full(n, v) for k, v in config.parameters.items()}
-    for name in inputs.columns:
-        if name != rel.RUNUP:
-            cols[name] = inputs[name].to_numpy(dtype=float)
-    stops = np.full(n, config.stop_time)
-    if rel.RUNUP in inputs.columns:
-        L = inputs[rel.RUNUP].to_numpy(dtype=float)
-        cols["tramcar.startPosition"] = -L
-        cols["tramcar.initialVelocity"] = np.zeros(n)
-
-        def col(name):
-            return cols.get(name, np.full(n, nominal[name]))
-
-        a = np.radians(col("shaft.angle"))
-        s_e = np.sin(a) - col("shaft.travelResistance") * np.cos(a)
-        t_door = np.sqrt(2.0 * np.maximum(L, 0.0) / (col("shaft.gravity") * np.maximum(s_e, 1e-9)))
-        stops = np.ceil(np.minimum(t_door, 1e4)) + config.stop_time
-    names = list(cols)
-    for name in names:
-        if name in nominal and isinstance(nominal[name], int) and not isinstance(nominal[name], bool):
-            cols[name] = np.round(cols[name])
-    return names, np.column_stack([cols[k] for k in names]) if names else np.zeros((n, 0)), stops
-
-
-def _breaking_force(config: rel.Config, inputs: pd.DataFrame, nominal: dict):
-    if "rope.breakingForce" in inputs.columns:
-        return inputs["rope.breakingForce"].to_numpy()
-    return config.parameters.get("rope.breakingForce", nominal["rope.breakingForce"])
+# The FMU parameters of every sample and rope.breakingForce per sample (tramcar_reliability).
+cases = rel.fmu_cases
+_breaking_force = rel.breaking_force_of
 
 
 def evaluator(config: rel.Config, nominal: dict, fmu, run_kw: dict, outputs=SENSITIVITY_OUTPUTS, desc="FMU runs"):
@@ -166,8 +151,12 @@ def run(args) -> dict:
     fmu = Path(args.fmu)
     if not fmu.is_file():
         raise SystemExit(f"{fmu} not found: build it with `cargo run --release -p fmu -- --no-run` or pass --fmu PATH")
-    if args.samples < 1:
+    if args.method == "mc" and args.samples is None:
+        raise SystemExit("--samples is required with --method mc")
+    if args.method == "mc" and args.samples < 1:
         raise SystemExit("--samples must be >= 1")
+    if args.method != "mc" and (args.runs_max < 100 or not args.cov_target > 0):
+        raise SystemExit("--runs-max must be >= 100 and --cov-target > 0")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     nominal = start_values_of(fmu)
@@ -176,6 +165,8 @@ def run(args) -> dict:
     except (ValueError, KeyError) as e:
         raise SystemExit(f"{args.config}: {e}") from None
     run_kw = {"workers": args.workers, "scheduler": args.scheduler, "progress": not args.no_progress}
+    if args.method != "mc":
+        return run_rare(args, config, nominal, fmu, out, run_kw)
     t0 = time.perf_counter()
     inputs = rel.sample(config, args.samples, args.seed)
     names, values, stops = cases(config, inputs, nominal)
@@ -197,6 +188,7 @@ def run(args) -> dict:
     sens = sensitivity(args, config, nominal, fmu, run_kw, out) if args.sobol else None
     summary = {
         "fmu_sha256": hashlib.sha256(fmu.read_bytes()).hexdigest(), "config": str(args.config),
+        "method": "mc", "assumptions": ASSUMPTIONS["mc"],
         "samples": args.samples, "seed": args.seed, "runs_seconds": t_runs,
         "backend": f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers} local worker(s)",
         "probabilities": {r.failure_mode: [r.probability, r.ci_low, r.ci_high] for r in probs.itertuples()},
@@ -208,6 +200,85 @@ def run(args) -> dict:
     return {"probabilities": probs, "samples": samples, "summary": summary, "sensitivity": sens}
 
 
+def run_rare(args, config: rel.Config, nominal: dict, fmu: Path, out: Path, run_kw: dict) -> dict:
+    """--method form / sorm / is / subset: every failure mode's estimate (tramcar_reliability.estimate)
+    and its files."""
+    est = rel.estimate(config, args.method, fmu, nominal, runs_max=args.runs_max, cov_target=args.cov_target,
+                       seed=args.seed, **run_kw)
+    probs = est.table
+    probs[COLUMNS].to_csv(out / "probabilities.csv", index=False, float_format=FLOAT)
+    if len(est.design_points):
+        est.design_points.to_csv(out / "design_points.csv", index=False, float_format=FLOAT)
+    if len(est.history):
+        est.history.to_csv(out / "convergence.csv", index=False, float_format=FLOAT)
+    if not args.no_figures:
+        if len(est.design_points):
+            figs.importance_bars(est.design_points, out / "importance.png")
+        if len(est.history):
+            figs.rare_convergence(est.history, rel.mode_texts(config), out / "convergence.png")
+
+    def num(x):
+        return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else float(x)
+
+    sens = sensitivity(args, config, nominal, fmu, run_kw, out) if args.sobol else None
+    summary = {
+        "fmu_sha256": hashlib.sha256(fmu.read_bytes()).hexdigest(), "config": str(args.config),
+        "method": args.method, "assumptions": est.assumptions, "runs_max": args.runs_max,
+        "cov_target": args.cov_target, "seed": args.seed, "runs": est.runs, "runs_seconds": est.seconds,
+        "backend": f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers} local worker(s)",
+        "estimates": {r.failure_mode: {"method": r.method, "probability": num(r.probability), "ci_low": num(r.ci_low),
+                                       "ci_high": num(r.ci_high), "cov": num(r.cov), "runs": int(r.runs),
+                                       "beta": num(r.beta), "converged": bool(r.converged), "trust": r.trust,
+                                       "note": r.note, "seconds": float(r.seconds)}
+                      for r in probs.itertuples()},
+    }
+    if sens:
+        summary.update({k: v for k, v in sens.items() if not isinstance(v, pd.DataFrame)})
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_rare_report(out / "report.md", args, config, est)
+    return {"probabilities": probs, "estimates": est, "summary": summary, "sensitivity": sens}
+
+
+def _p(x, digits=3) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{x:.{digits}g}"
+
+
+def write_rare_report(path: Path, args, config: rel.Config, est) -> None:
+    texts = rel.mode_texts(config)
+    pct = int(round(100 * config.confidence))
+    lines = [f"# Reliability study: --method {est.method}, {est.runs} FMU runs", "",
+             f"Config `{Path(args.config).name}`, seed {args.seed}, at most {args.runs_max} FMU runs per estimate, "
+             f"CoV target {args.cov_target:g}, {est.seconds:.1f} s. Every number comes from TramcarBrake.fmu (one "
+             "fmi2DoStep per run); the algorithms are OpenTURNS'.", "", "## Method and its assumptions", "",
+             est.assumptions, "", "## Inputs", "", "| input | distribution |", "|---|---|"]
+    for name, dist in config.distributions.items():
+        lines.append(f"| `{name}` | {rel.describe(config.specs[name], dist)} |")
+    for name, value in config.parameters.items():
+        if name not in config.distributions:
+            lines.append(f"| `{name}` | fixed at {value:g} |")
+    lines += ["", f"## Failure probabilities ({pct} % normal-approximation intervals for is and subset)", "",
+              "| failure mode | criterion | method | probability | CoV | interval | beta | runs | trusted? | note |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in est.table.itertuples():
+        interval = f"{_p(r.ci_low)} – {_p(r.ci_high)}" if math.isfinite(r.ci_low) else "–"
+        lines.append(f"| {r.failure_mode} | {texts.get(r.failure_mode, '')} | {r.method} | {_p(r.probability, 4)} | "
+                     f"{_p(r.cov, 2)} | {interval} | {_p(r.beta)} | {int(r.runs)} | {r.trust} | {r.note} |")
+    lines += ["", "The margins (`tramcar_reliability.margins`) are normalised so that < 0 is failure exactly where "
+              "`--method mc` counts one; `runs` counts every FMU run spent on the estimate, the design point "
+              "search included."]
+    if len(est.design_points):
+        lines += ["", "## Design points (most probable failure points)", "",
+                  "| failure mode | input | design point | standard normal u* | importance factor |", "|---|---|---|---|---|"]
+        for r in est.design_points.itertuples():
+            lines.append(f"| {r.failure_mode} | `{r.input}` | {r.design_point:.5g} | {r.standard_point:.3f} | "
+                         f"{r.importance:.3f} |")
+        lines += ["", "Importance factors: the squared direction cosines of the design point in the standard space "
+                  "(they add up to 1 per mode).", "", "![importance factors](importance.png)"]
+    if len(est.history):
+        lines += ["", "![convergence](convergence.png)"]
+    path.write_text("\n".join(lines) + "\n")
+
+
 def _fmt(x) -> str:
     return f"{x:.4g}" if isinstance(x, float) else str(x)
 
@@ -217,7 +288,8 @@ def write_report(path: Path, args, config: rel.Config, probs, flags, sens, t_run
     pct = int(round(100 * config.confidence))
     lines = [f"# Reliability study: {args.samples} FMU runs", "",
              f"Config `{Path(args.config).name}`, seed {args.seed}, {t_runs:.1f} s for the runs. Every number comes "
-             "from TramcarBrake.fmu (one fmi2DoStep per run).", "", "## Inputs", "",
+             "from TramcarBrake.fmu (one fmi2DoStep per run).", "",
+             f"Method: crude Monte Carlo (`--method mc`). {ASSUMPTIONS['mc']}", "", "## Inputs", "",
              "| input | distribution |", "|---|---|"]
     for name, dist in config.distributions.items():
         lines.append(f"| `{name}` | {rel.describe(config.specs[name], dist)} |")
@@ -264,6 +336,11 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     res = run(args)
     p = res["probabilities"].set_index("failure_mode")
+    if args.method != "mc":
+        print(f"wrote {Path(args.out).resolve()}: --method {args.method}, {res['summary']['runs']} runs in "
+              f"{res['summary']['runs_seconds']:.1f} s; "
+              + ", ".join(f"{m} {_p(p.loc[m, 'probability'], 4)} (CoV {_p(p.loc[m, 'cov'], 2)})" for m in p.index))
+        return 0
     print(f"wrote {Path(args.out).resolve()}: {args.samples} runs in {res['summary']['runs_seconds']:.1f} s; "
           + ", ".join(f"{m} {p.loc[m, 'probability']:.4g} [{p.loc[m, 'ci_low']:.3g}, {p.loc[m, 'ci_high']:.3g}]"
                       for m in p.index))

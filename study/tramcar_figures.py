@@ -315,6 +315,44 @@ def convergence(conv: pd.DataFrame, texts: dict, path: Path) -> Path:
     return _finish(fig, "Convergence of the failure probabilities (band: confidence interval)", path)
 
 
+def importance_bars(design: pd.DataFrame, path: Path) -> Path:
+    """FORM importance factors (squared direction cosines of the design point in the standard
+    space) as bars, one panel per failure mode."""
+    groups = list(design.groupby("failure_mode", sort=False))
+    fig, axes = _panel_grid(len(groups), 4.8, 3.2)
+    for ax, (mode, t) in zip(axes, groups):
+        y = np.arange(len(t))
+        ax.barh(y, t["importance"], color="C0")
+        ax.set_yticks(y, [p.replace("absorber.", "abs.") for p in t["input"]], fontsize=8)
+        ax.set_xlim(0, 1.05)
+        ax.set_title(f"{mode}\nbeta_HL = {float(t['beta_hl'].iloc[0]):.3g}", fontsize=8)
+        ax.set_xlabel("importance factor")
+        ax.grid(alpha=0.3, axis="x")
+    return _finish(fig, "Importance factors at the design point (they add up to 1 per mode)", path)
+
+
+def rare_convergence(history: pd.DataFrame, texts: dict, path: Path) -> Path:
+    """Importance sampling / subset simulation: the estimate and its interval against the FMU runs
+    spent (subset: after each level, per repeat)."""
+    modes = list(dict.fromkeys(history["failure_mode"]))
+    fig, axes = _panel_grid(len(modes), 4.6, 3.1)
+    for ax, mode in zip(axes, modes):
+        c = history[history["failure_mode"] == mode]
+        reps = c["repeat"] if "repeat" in c.columns else pd.Series(1, index=c.index)
+        for rep in sorted(set(reps.dropna())):
+            d = c[reps == rep]
+            ax.fill_between(d["runs"], d["ci_low"].clip(lower=1e-300), d["ci_high"], color="C0", alpha=0.2, lw=0)
+            ax.plot(d["runs"], d["probability"], color="C0", lw=1.2, marker="o", ms=2.5)
+        ax.set_yscale("log")
+        last = c.iloc[-1]
+        ax.set_title(f"{mode}\n{texts.get(mode, '')}\nlast: {last['probability']:.3g} "
+                     f"[{last['ci_low']:.3g}, {last['ci_high']:.3g}]", fontsize=8)
+        ax.set_xlabel("FMU runs")
+        ax.set_ylabel("probability")
+        ax.grid(alpha=0.3, which="both")
+    return _finish(fig, "Convergence (band: normal-approximation interval)", path)
+
+
 def sobol_bars(sobol: pd.DataFrame, path: Path) -> Path:
     """First- and total-order Sobol indices with their intervals, one panel per envelope and
     output."""

@@ -176,6 +176,50 @@ def sample(config: Config, n: int, seed: int) -> pd.DataFrame:
     return transform(config, rng.random((n, len(config.distributions))))
 
 
+# ---------------------------------------------------------------- FMU cases
+def fmu_cases(config: Config, inputs: pd.DataFrame, nominal: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The FMU parameters of every sample (names, values, stop times). A run-up length L becomes
+    tramcar.startPosition = -L, tramcar.initialVelocity = 0, and a stop time long enough to reach
+    the door (the closed-form approach time, only to choose the horizon) plus the run's stop time."""
+    n = len(inputs)
+    cols: dict[str, np.ndarray] = {k: np.full(n, v) for k, v in config.parameters.items()}
+    for name in inputs.columns:
+        if name != RUNUP:
+            cols[name] = inputs[name].to_numpy(dtype=float)
+    stops = np.full(n, config.stop_time)
+    if RUNUP in inputs.columns:
+        L = inputs[RUNUP].to_numpy(dtype=float)
+        cols["tramcar.startPosition"] = -L
+        cols["tramcar.initialVelocity"] = np.zeros(n)
+
+        def col(name):
+            return cols.get(name, np.full(n, nominal[name]))
+
+        a = np.radians(col("shaft.angle"))
+        s_e = np.sin(a) - col("shaft.travelResistance") * np.cos(a)
+        t_door = np.sqrt(2.0 * np.maximum(L, 0.0) / (col("shaft.gravity") * np.maximum(s_e, 1e-9)))
+        stops = np.ceil(np.minimum(t_door, 1e4)) + config.stop_time
+    names = list(cols)
+    for name in names:
+        if name in nominal and isinstance(nominal[name], int) and not isinstance(nominal[name], bool):
+            cols[name] = np.round(cols[name])
+    return names, np.column_stack([cols[k] for k in names]) if names else np.zeros((n, 0)), stops
+
+
+def breaking_force_of(config: Config, inputs: pd.DataFrame, nominal: dict):
+    """rope.breakingForce of every sample (a column where it scatters, else one number)."""
+    if "rope.breakingForce" in inputs.columns:
+        return inputs["rope.breakingForce"].to_numpy()
+    return config.parameters.get("rope.breakingForce", nominal["rope.breakingForce"])
+
+
+def reserve_of(config: Config, inputs: pd.DataFrame, nominal: dict):
+    """rope.reserve of every sample (a column where it scatters, else one number)."""
+    if "rope.reserve" in inputs.columns:
+        return inputs["rope.reserve"].to_numpy()
+    return config.parameters.get("rope.reserve", nominal["rope.reserve"])
+
+
 # ---------------------------------------------------------------- failure modes
 FAILURE_MODES = [
     "braking_distance_above_limit",
@@ -191,21 +235,111 @@ def failure_flags(results: pd.DataFrame, breaking_force, config: Config) -> pd.D
 
     `breaking_force`: rope.breakingForce per sample (or one number). `car_not_held`: the car is not
     `arrested` at the stop time (it is still moving, or runs away)."""
-    lim = config.limits
-    safety = np.asarray(breaking_force, dtype=float) / results["peakRopeForce"].to_numpy()
-    flags = pd.DataFrame({
-        "braking_distance_above_limit": results["brakingDistance"].to_numpy() > lim.braking_distance_max,
-        "peak_deceleration_above_limit": results["peakDeceleration"].to_numpy() > lim.peak_deceleration_max,
-        "rope_safety_factor_below_limit": safety < lim.rope_safety_factor_min,
-        "car_not_held": results["arrested"].to_numpy() < 0.5,
-        "rope_broken_or_run_out": (results["rope.broken"].to_numpy() > 0.5)
-        | (results["rope.exhausted"].to_numpy() > 0.5),
-    })
-    for name, mode in config.custom_modes.items():
-        x = results[mode["output"]].to_numpy()
-        flags[name] = x > float(mode["above"]) if "above" in mode else x < float(mode["below"])
+    flags = pd.DataFrame(_flag_arrays(results, breaking_force, config))
     flags["any_failure"] = flags.any(axis=1)
     return flags
+
+
+def _flag_arrays(results, breaking_force, config: Config) -> dict:
+    """failure_flags without any_failure, as a dict of arrays (`results`: a DataFrame or a dict of
+    arrays, one per FMU output)."""
+    lim = config.limits
+
+    def col(name):
+        return np.asarray(results[name])
+
+    safety = np.asarray(breaking_force, dtype=float) / col("peakRopeForce")
+    flags = {
+        "braking_distance_above_limit": col("brakingDistance") > lim.braking_distance_max,
+        "peak_deceleration_above_limit": col("peakDeceleration") > lim.peak_deceleration_max,
+        "rope_safety_factor_below_limit": safety < lim.rope_safety_factor_min,
+        "car_not_held": col("arrested") < 0.5,
+        "rope_broken_or_run_out": (col("rope.broken") > 0.5) | (col("rope.exhausted") > 0.5),
+    }
+    for name, mode in config.custom_modes.items():
+        x = col(mode["output"])
+        flags[name] = x > float(mode["above"]) if "above" in mode else x < float(mode["below"])
+    return flags
+
+
+def margins(results: pd.DataFrame, breaking_force, config: Config, stop_times, reserve) -> pd.DataFrame:
+    """One normalised margin per failure mode (and `any_failure`, the smallest of them), from the
+    FMU's final outputs: dimensionless, > 0 safe, < 0 failure, and < 0 exactly where
+    `failure_flags` is True, so that every method estimates the event that `mc` counts.
+
+    - braking distance: (L - brakingDistance) / L; peak deceleration: (a_max - peakDeceleration) /
+      a_max; rope safety factor: (rope.breakingForce / peakRopeForce - n_min) / n_min; a custom
+      mode: (threshold - output) / |threshold| (above) or (output - threshold) / |threshold| (below;
+      divided by 1 where the threshold is 0);
+    - `rope_broken_or_run_out` (Boolean outputs): the remaining rope reserve and force reserve,
+      min(1 - rope.payout / rope.reserve, 1 - peakRopeForce / rope.breakingForce);
+    - `car_not_held` (Boolean): the same rope margins and, for an arrested car, the time reserve
+      1 - arrestTime / stop time (a car that stops ever later is ever closer to not being held).
+
+    Where the continuous margin and the FMU's Boolean disagree (the Boolean is the definition), the
+    margin is moved to -1e-12 (failure) or +1e-12 (safe): the margin guides the search (FORM's
+    design point, subset simulation's intermediate levels), the Boolean decides what fails.
+    `reserve`: rope.reserve per sample (or one number); `stop_times`: each run's stop time."""
+    return pd.DataFrame(margin_arrays(results, breaking_force, config, stop_times, reserve))
+
+
+def margin_arrays(results, breaking_force, config: Config, stop_times, reserve) -> dict:
+    """`margins` as a dict of arrays (`results`: a DataFrame or a dict of arrays), without pandas:
+    the limit-state functions call it once per block of points."""
+    lim = config.limits
+
+    def col(name):
+        return np.asarray(results[name])
+
+    flags = _flag_arrays(results, breaking_force, config)
+    n = len(col("brakingDistance"))
+    force = col("peakRopeForce")
+    safety = np.asarray(breaking_force, dtype=float) / force
+    reserve = np.broadcast_to(np.asarray(reserve, dtype=float), (n,))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rope = np.minimum(np.where(reserve > 0, 1.0 - col("rope.payout") / reserve, -1.0),
+                          1.0 - force / np.asarray(breaking_force, dtype=float))
+    arrested = col("arrested") > 0.5
+    time_left = np.where(arrested, 1.0 - col("arrestTime") / np.asarray(stop_times, dtype=float), -1.0)
+    g = {
+        "braking_distance_above_limit": (lim.braking_distance_max - col("brakingDistance"))
+        / lim.braking_distance_max,
+        "peak_deceleration_above_limit": (lim.peak_deceleration_max - col("peakDeceleration"))
+        / lim.peak_deceleration_max,
+        "rope_safety_factor_below_limit": (safety - lim.rope_safety_factor_min) / lim.rope_safety_factor_min,
+        "car_not_held": np.minimum(rope, time_left),
+        "rope_broken_or_run_out": rope,
+    }
+    for name, mode in config.custom_modes.items():
+        x = col(mode["output"])
+        t = float(mode.get("above", mode.get("below")))
+        scale = abs(t) if t != 0 else 1.0
+        g[name] = (t - x) / scale if "above" in mode else (x - t) / scale
+    for name in list(g):
+        c = np.nan_to_num(np.asarray(g[name], dtype=float), nan=0.0, posinf=1e6, neginf=-1e6)
+        g[name] = np.where(flags[name], np.minimum(c, -1e-12), np.maximum(c, 1e-12))
+    g["any_failure"] = np.min(np.column_stack(list(g.values())), axis=1)
+    return g
+
+
+def estimate(config: Config, method: str, fmu, nominal: dict | None = None, *, samples: int | None = None,
+             runs_max: int = 20_000, cov_target: float = 0.1, seed: int = 2016, workers: int = 2,
+             scheduler: str | None = None, progress: bool = True, modes: Sequence[str] | None = None,
+             fd_step: float | None = None):
+    """Every failure mode's probability by `method` (mc, form, sorm, is, subset) through the FMU's
+    fast path: the one entry point of the reliability machinery for other tools (study/design.py).
+
+    Returns a `tramcar_rare.Estimates`: `.table` (one row per failure mode and `any_failure`:
+    failure_mode, probability, ci_low, ci_high, samples, method, cov, runs, beta, converged, trust,
+    note, seconds), `.design_points` (form, sorm, is), `.history` (convergence, is and subset),
+    `.assumptions` (a paragraph), `.seconds`. `mc` draws `samples` (default `runs_max`) as
+    reliability.py does (same seed, same samples); `runs_max` caps the FMU runs of one estimate,
+    `cov_target` stops is and subset; `modes` restricts the failure modes (default: all)."""
+    import tramcar_rare
+
+    return tramcar_rare.estimate(config, method, fmu, nominal, samples=samples, runs_max=runs_max,
+                                 cov_target=cov_target, seed=seed, workers=workers, scheduler=scheduler,
+                                 progress=progress, modes=modes, fd_step=fd_step)
 
 
 def mode_texts(config: Config) -> dict:

@@ -353,6 +353,88 @@ def run_final(
     return frame(out)
 
 
+class FastPool:
+    """The fast path opened once for many blocks: for algorithms (FORM, importance sampling, subset
+    simulation) that ask for the final outputs of many small blocks of cases one after the other,
+    where opening a pool per block (as `run_final` does) would cost more than the runs.
+
+        with FastPool(fmu, workers=2) as pool:
+            out = pool.run(names, values, stop_times)   # array, columns FAST_OUTPUTS
+
+    `workers` <= 1 and no `scheduler`: in this process. Otherwise a ProcessPoolExecutor with
+    `workers` processes or a Dask distributed scheduler (the FMU's bytes scattered once), as in
+    `run_final`. A block of fewer than `small` rows runs in this process (a round trip to a worker
+    costs more than a few runs); results do not depend on where a row runs. `runs` counts every
+    case run; the progress bar (tqdm, total unknown) counts them too.
+    """
+
+    def __init__(self, ref_path, workers: int = 2, scheduler: str | None = None, progress: bool = True,
+                 desc: str = "FMU runs", small: int = 64):
+        self.ref_path, self.workers, self.scheduler = ref_path, max(1, int(workers)), scheduler
+        self.progress, self.desc, self.small = progress, desc, small
+        self.runs = 0
+        self._executor = self._client = self._ref_future = self._unzipdir = self._bar = None
+        self._local = FmuRef.from_file(ref_path)
+
+    def __enter__(self) -> "FastPool":
+        if self.scheduler:
+            from dask.distributed import Client
+
+            self._client = Client(self.scheduler)
+            _ensure_module(self._client)
+            [self._ref_future] = self._client.scatter([FmuRef.from_file(self.ref_path, with_data=True)],
+                                                      broadcast=True)
+        elif self.workers > 1:
+            from fmpy import extract
+
+            self._unzipdir = tempfile.mkdtemp(prefix="tramcar-fmu-")
+            extract(self._local.path, unzipdir=self._unzipdir)
+            self._pool_ref = FmuRef(sha256=self._local.sha256, unzipdir=self._unzipdir, path=self._local.path)
+            self._executor = ProcessPoolExecutor(max_workers=self.workers)
+        self._bar = _progress(None, self.progress, self.desc)
+        self._bar.__enter__()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(*exc)
+        if self._executor is not None:
+            self._executor.shutdown()
+        if self._client is not None:
+            self._client.close()
+        if self._unzipdir:
+            shutil.rmtree(self._unzipdir, ignore_errors=True)
+
+    def run(self, names: Sequence[str], values: np.ndarray, stop_times) -> np.ndarray:
+        values = np.atleast_2d(np.asarray(values, dtype=float))
+        n = len(values)
+        stops = np.array(np.broadcast_to(np.asarray(stop_times, dtype=float), (n,)))
+        names = list(names)
+        out = np.empty((n, len(FAST_OUTPUTS)))
+        if n == 0:
+            return out
+        parallel = self._executor is not None or self._client is not None
+        if not parallel or n < self.small:
+            out[:] = run_final_chunk(self._local, names, values, stops)
+        else:
+            threads = sum(self._client.nthreads().values()) if self._client is not None else self.workers
+            size = max(16, math.ceil(n / (4 * max(1, threads))))
+            bounds = [(a, min(a + size, n)) for a in range(0, n, size)]
+            if self._client is not None:
+                futures = [self._client.submit(run_final_chunk, self._ref_future, names, values[a:b], stops[a:b],
+                                               pure=False) for a, b in bounds]
+                for (a, b), f in zip(bounds, futures):
+                    out[a:b] = f.result()
+            else:
+                futures = [self._executor.submit(run_final_chunk, self._pool_ref, names, values[a:b], stops[a:b])
+                           for a, b in bounds]
+                for (a, b), f in zip(bounds, futures):
+                    out[a:b] = f.result()
+        self.runs += n
+        self._bar.update(n)
+        return out
+
+
 def _ensure_module(client) -> None:
     """Probe with a standard-library function: a worker without this module could not unpickle
     one of ours. Upload the module only where it is missing (an in-process worker has it)."""
@@ -495,5 +577,6 @@ __all__ = [
     "fast_runner",
     "run_final",
     "run_final_chunk",
+    "FastPool",
 ]
 
