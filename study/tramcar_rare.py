@@ -187,6 +187,24 @@ def _design_point_search(event, start, second_order: bool = False):
 SORM_BETA_MAX = 8.0
 
 
+def _flat_or_singular(event, res) -> str:
+    """Why SORM's curvatures cannot be computed at FORM's design point ('' if they can): a gradient
+    of the standard-space limit state that is zero or not finite (a flat margin, e.g. a Boolean
+    mode's), or a Hessian that is not finite. (OpenTURNS' SORM would pass them to LAPACK, which
+    aborts the process.)"""
+    import openturns as ot
+
+    f = ot.StandardEvent(event).getFunction()
+    u = res.getStandardSpaceDesignPoint()
+    grad = np.asarray(f.gradient(u), dtype=float).ravel()
+    if not np.all(np.isfinite(grad)) or float(np.linalg.norm(grad)) == 0.0:
+        return "the limit state's gradient there is zero or not finite"
+    hess = np.asarray(f.hessian(u), dtype=float)
+    if not np.all(np.isfinite(hess)):
+        return "the limit state's Hessian there is not finite"
+    return ""
+
+
 def _design_rows(mode, method, res, names) -> list[dict]:
     x = list(res.getPhysicalSpaceDesignPoint())
     u = list(res.getStandardSpaceDesignPoint())
@@ -207,8 +225,13 @@ def _form_mode(ls, dist, mode, method, fd_step, confidence):
     p, beta = float(res.getEventProbability()), float(res.getGeneralisedReliabilityIndex())
     note = f"design point by {solver}"
     if method == "sorm":
+        flat = _flat_or_singular(event, res)
         if res.getHasoferReliabilityIndex() > SORM_BETA_MAX:
             note += f"; beta > {SORM_BETA_MAX:g}: curvatures not computed, the FORM value"
+        elif flat:
+            return _row(mode, method, math.nan, math.nan, math.nan, 0, math.nan, ls.counter[mode], math.nan, False,
+                        "no: no curvatures", f"design point by {solver}, but {flat}: SORM's curvatures do not "
+                        "exist there (FORM's value is in the form row)", time.perf_counter() - t0), [], None
         else:
             # SORM: the same (deterministic) design point search, then the curvatures by finite differences
             sres, ssolver, smsg = _design_point_search(event, dist.getMean(), second_order=True)
