@@ -246,3 +246,22 @@ braking_distance_max = {L!r}
                                                                   "samples"]
     with pytest.raises(SystemExit):
         _cli(tmp_path, "none", text, "--fmu", str(fmu_path))  # mc needs --samples
+
+
+def test_process_pool_and_dask_give_the_in_process_estimates(fmu_path, nominal, known_1e6):
+    # Importance sampling sends blocks of 500 points and the pilot one of 200 to the pool or the Dask
+    # workers (FORM's small blocks run in this process): the same seed gives the same numbers on
+    # every backend.
+    from dask.distributed import LocalCluster
+
+    L, _ = known_1e6
+    config = _config(nominal, L)
+    kw = dict(modes=[DISTANCE], runs_max=1500, cov_target=0.01, seed=8, progress=False)
+    local = rel.estimate(config, "is", fmu_path, nominal, workers=1, **kw).table
+    pool = rel.estimate(config, "is", fmu_path, nominal, workers=2, **kw).table
+    with LocalCluster(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None) as cluster:
+        dask = rel.estimate(config, "is", fmu_path, nominal, scheduler=cluster.scheduler_address, **kw).table
+    cols = ["probability", "cov", "runs", "samples", "beta"]
+    assert local.loc[0, "samples"] >= 1000  # two blocks of 500 went out
+    pd.testing.assert_frame_equal(pool[cols], local[cols], check_exact=True)
+    pd.testing.assert_frame_equal(dask[cols], local[cols], check_exact=True)
