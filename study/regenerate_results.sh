@@ -8,6 +8,8 @@
 # 2. the reliability study of study/reliability_example.toml, 100,000 samples, with --sobol
 #                                                            -> study/results/reliability/
 #    (its samples.csv, ~25 MB, is not committed: .gitignore)
+# 3. the same config by importance sampling at the FORM design point (--method is, OpenTURNS)
+#                                                            -> study/results/reliability_is/
 #
 # Needs target/fmu/TramcarBrake.fmu (cargo run --release -p fmu -- --no-run) and the repository's
 # .venv (scripts/test.sh creates it, or: python3 -m venv .venv &&
@@ -19,3 +21,4 @@ PY=.venv/bin/python
 "$PY" study/paper_study.py --out study/results --samples 200
 "$PY" study/reliability.py --config study/reliability_example.toml --samples 100000 --sobol \
     --out study/results/reliability
+"$PY" study/reliability.py --config study/reliability_example.toml --method is --out study/results/reliability_is

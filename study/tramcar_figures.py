@@ -332,17 +332,18 @@ def importance_bars(design: pd.DataFrame, path: Path) -> Path:
 
 
 def rare_convergence(history: pd.DataFrame, texts: dict, path: Path) -> Path:
-    """Importance sampling / subset simulation: the estimate and its interval against the FMU runs
-    spent (subset: after each level, per repeat)."""
+    """Importance sampling / subset simulation: the estimate and its interval (band and whiskers)
+    against the FMU runs spent (subset: after each level, per repeat)."""
     modes = list(dict.fromkeys(history["failure_mode"]))
     fig, axes = _panel_grid(len(modes), 4.6, 3.1)
     for ax, mode in zip(axes, modes):
         c = history[history["failure_mode"] == mode]
-        reps = c["repeat"] if "repeat" in c.columns else pd.Series(1, index=c.index)
+        reps = c["repeat"].fillna(1) if "repeat" in c.columns else pd.Series(1, index=c.index)
         for rep in sorted(set(reps.dropna())):
             d = c[reps == rep]
             ax.fill_between(d["runs"], d["ci_low"].clip(lower=1e-300), d["ci_high"], color="C0", alpha=0.2, lw=0)
-            ax.plot(d["runs"], d["probability"], color="C0", lw=1.2, marker="o", ms=2.5)
+            yerr = np.vstack([(d["probability"] - d["ci_low"]).clip(lower=0), d["ci_high"] - d["probability"]])
+            ax.errorbar(d["runs"], d["probability"], yerr=yerr, color="C0", lw=1.2, marker="o", ms=2.5, capsize=2)
         ax.set_yscale("log")
         last = c.iloc[-1]
         ax.set_title(f"{mode}\n{texts.get(mode, '')}\nlast: {last['probability']:.3g} "

@@ -379,14 +379,19 @@ def _subset_mode(ls, dist, mode, confidence, runs_max, cov_target, seed, fd_step
             notes.append(f"smallest margin level reached {thresholds[-1]:.3g} > 0 after {len(thresholds)} levels "
                          f"(P(margin < {thresholds[-1]:.3g}) ~ {p:.2g})")
             break
-        cov = float(r.getCoefficientOfVariation())
+        pe = list(algo.getProbabilityEstimatePerStep())
+        ce = list(algo.getCoefficientOfVariationPerStep())
+        # OpenTURNS' CoV leaves out the first (crude MC) level's term (1 - p0) / (N p0) of Au and
+        # Beck's sum over the levels (its per-level list starts at 0): added here
+        first = math.sqrt((1 - P0) / (n_level * P0)) if len(pe) > 1 else 0.0
+        cov = math.sqrt(float(r.getCoefficientOfVariation()) ** 2 + first * first)
         estimates.append(p)
         variances.append((cov * p) ** 2)
         levels.append(len(thresholds))
-        pe = list(algo.getProbabilityEstimatePerStep())
-        ce = list(algo.getCoefficientOfVariationPerStep())
         k = len(estimates)
         for j, (pj, cj) in enumerate(zip(pe, ce)):
+            cj = cov if j == len(pe) - 1 else math.sqrt(cj * cj + (first * first if j > 0 else
+                                                                    (1 - pj) / (n_level * pj)))
             lo, hi = _normal_ci(pj, cj, confidence)
             hist.append({"failure_mode": mode, "runs": before - start + (j + 1) * cost / len(pe), "probability": pj,
                          "ci_low": lo, "ci_high": hi, "repeat": k})
@@ -458,7 +463,8 @@ ASSUMPTIONS = {
               f"events margin < t_1, t_1 > t_2 > ... > 0, each threshold the p0 = {P0:g} quantile of the "
               f"previous level's N samples, each level's samples from Markov chains of length 1/p0 = "
               f"{int(1 / P0)} started at the previous level's failures (modified Metropolis). The CoV is "
-              f"OpenTURNS' estimate, which accounts for the chains' correlation only approximately.",
+              f"OpenTURNS' estimate, which accounts for the chains' correlation only approximately, plus the "
+              f"first level's binomial term (1 - p0) / (N p0), which OpenTURNS leaves out.",
 }
 
 
