@@ -98,6 +98,7 @@ class LimitState:
     def __init__(self, config: rel.Config, nominal: dict, pool: FastPool):
         self.config, self.nominal, self.pool = config, nominal, pool
         self.counter: dict[str, int] = {}
+        self.limit: dict[str, int | None] = {}  # mode -> counter value its function may not pass
 
     def margins(self, X: np.ndarray) -> dict:
         """mode -> margin array of the points X (rows), one FMU run per row."""
@@ -109,15 +110,21 @@ class LimitState:
         return rel.margin_arrays(results, rel.breaking_force_of(self.config, inputs, self.nominal), self.config,
                                  stops, rel.reserve_of(self.config, inputs, self.nominal))
 
-    def function(self, mode: str, fd_step: float):
+    def function(self, mode: str, fd_step: float, budget: int | None = None):
         """The limit-state function of `mode` as an OpenTURNS function: whole samples at once,
-        gradient and Hessian by centred finite differences with step fd_step x sigma per input."""
+        gradient and Hessian by centred finite differences with step fd_step x sigma per input.
+        `budget`: FMU runs this function may still spend (then it raises, which stops the
+        algorithm that called it)."""
         import openturns as ot
 
         self.counter.setdefault(mode, 0)
+        self.limit[mode] = None if budget is None else self.counter[mode] + int(budget)
 
         def func_sample(X):
             X = np.asarray(X, dtype=float)
+            limit = self.limit.get(mode)
+            if limit is not None and self.counter[mode] + len(X) > limit:
+                raise RuntimeError(f"the runs allowed ({budget}, --runs-max) are spent")
             self.counter[mode] += len(X)
             return self.margins(X)[mode].reshape(-1, 1)
 
@@ -213,9 +220,10 @@ def _design_rows(mode, method, res, names) -> list[dict]:
              "importance": imp[j], "beta_hl": res.getHasoferReliabilityIndex()} for j, n in enumerate(names)]
 
 
-def _form_mode(ls, dist, mode, method, fd_step, confidence):
+def _form_mode(ls, dist, mode, method, fd_step, confidence, budget):
+    """FORM or SORM of one mode; `budget`: the FMU runs the design point searches may spend."""
     t0 = time.perf_counter()
-    f = ls.function(mode, fd_step)
+    f = ls.function(mode, fd_step, budget)
     event = _event(dist, f)
     res, solver, msg = _design_point_search(event, dist.getMean())
     if res is None:
@@ -290,9 +298,12 @@ def _is_mode(ls, dist, mode, fd_step, confidence, runs_max, cov_target, seed):
     import openturns as ot
 
     t0 = time.perf_counter()
-    row, design, res = _form_mode(ls, dist, mode, "is", fd_step, confidence)
+    # the design point search may spend half the runs; the sampling (or subset simulation) the rest
+    row, design, res = _form_mode(ls, dist, mode, "is", fd_step, confidence, runs_max // 2)
+    ls.limit[mode] = None  # the sampling's blocks are counted against runs_max below
     if res is None:  # no design point to centre on: subset simulation for this mode
-        srow, hist = _subset_mode(ls, dist, mode, confidence, runs_max, cov_target, seed, fd_step)
+        srow, hist = _subset_mode(ls, dist, mode, confidence, runs_max - ls.counter[mode], cov_target, seed,
+                                  fd_step)
         srow["method"] = "subset"
         srow["note"] = f"importance sampling needs a design point: {row['note']}; subset simulation instead"
         srow["runs"] = ls.counter[mode]
@@ -510,7 +521,7 @@ def estimate(config: rel.Config, method: str, fmu, nominal: dict | None = None, 
                 rows.append(row)
                 hists.append(hist)
             elif method in ("form", "sorm"):
-                row, design, _ = _form_mode(ls, dist, mode, method, fd_step, config.confidence)
+                row, design, _ = _form_mode(ls, dist, mode, method, fd_step, config.confidence, runs_max)
                 rows.append(_pilot_check(row, pilot))
                 designs += design
             else:
