@@ -19,9 +19,7 @@ the smallest limit margin, and the objective is minimised inside each band with 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import hashlib
-import io
 import itertools
 import json
 import math
@@ -185,7 +183,8 @@ def config_from_dict(raw: dict, nominal: dict) -> DesignConfig:
         raise ValueError("[run] scan_points must be >= 3")
     if cfg.reliability is not None:
         r = cfg.reliability
-        unknown = set(r) - {"distributions", "p_max", "method", "samples", "seed", "criterion", "confidence"}
+        unknown = set(r) - {"distributions", "p_max", "method", "samples", "seed", "criterion", "confidence",
+                            "runs_max", "cov_target"}
         if unknown:
             raise ValueError(f"unknown [reliability] keys: {', '.join(sorted(unknown))}")
         if "p_max" not in r or not 0 < float(r["p_max"]) < 1:
@@ -508,19 +507,6 @@ def search_combo(ev, cfg, combo, ci, cars, tag, scan=None) -> dict:
 
 
 # ---------------------------------------------------------------- reliability
-def reliability_supports(method: str) -> bool:
-    """Whether this reliability.py accepts `--method METHOD` (issue 22 adds it); "mc" always works."""
-    if method == "mc":
-        return True
-    argv = ["--config", "x.toml", "--samples", "1", "--out", "x", "--method", method]
-    with contextlib.redirect_stderr(io.StringIO()):
-        try:
-            reliability.parse_args(argv)
-        except SystemExit:
-            return False
-    return True
-
-
 def check_reliability(cfg: DesignConfig, design: dict, car: dict, out: Path, fmu: Path, run_kw: dict,
                       label: str, figures: bool = True) -> dict:
     """P(any failure) of `design` at the car `car`, with the config's [reliability] distributions
@@ -563,15 +549,18 @@ def check_reliability(cfg: DesignConfig, design: dict, car: dict, out: Path, fmu
         argv.append("--no-progress")
     if not (figures and {"braking_distance_max", "peak_deceleration_max", "rope_safety_factor_min"} <= set(lim)):
         argv.append("--no-figures")  # reliability.py's histograms draw all three limits
-    if method != "mc":  # the wiring point for issue 22's small-probability methods
-        argv += ["--method", method]
+    if method != "mc":  # reliability.py's small-probability methods (OpenTURNS): FORM, SORM, is, subset
+        argv += ["--method", method, "--runs-max", str(int(r.get("runs_max", 20_000))),
+                 "--cov-target", str(float(r.get("cov_target", 0.1)))]
     res = reliability.run(reliability.parse_args(argv))
     p = res["probabilities"].set_index("failure_mode").loc["any_failure"]
     crit = r.get("criterion", "ci_high")
     value = float(p["ci_high"] if crit == "ci_high" else p["probability"])
+    # A method that gave no number (a search that did not converge) cannot pass the check.
+    passes = math.isfinite(value) and value <= float(r["p_max"])
     return {"label": label, "probability": float(p["probability"]), "ci_low": float(p["ci_low"]),
             "ci_high": float(p["ci_high"]), "criterion": crit, "p_max": float(r["p_max"]),
-            "passes": value <= float(r["p_max"]), "samples": int(r.get("samples", 2000)), "method": method,
+            "passes": passes, "samples": int(r.get("samples", 2000)), "method": method,
             "dir": str(out), "car": car}
 
 
@@ -653,12 +642,6 @@ def run(args) -> dict:
         cfg = load_config(args.config, nominal)
     except (ValueError, KeyError) as e:
         raise SystemExit(f"{args.config}: {e}") from None
-    if cfg.reliability is not None:
-        method = cfg.reliability.get("method", "mc")
-        if not reliability_supports(method):
-            raise SystemExit(f"{args.config}: [reliability] method = {method!r} needs reliability.py --method "
-                             "(the small-probability methods of issue 22), which this reliability.py does not "
-                             'have yet: use method = "mc" (crude Monte Carlo)')
     if args.exhaustive and len(cfg.continuous) != 1:
         raise SystemExit("--exhaustive needs exactly one continuous design variable")
     out = Path(args.out)

@@ -10,6 +10,8 @@
 #    (its samples.csv, ~25 MB, is not committed: .gitignore)
 # 3. the design tool's two examples                        -> study/results/design/, design_6t/
 #    (design_6t's reliability checks keep their tables and reports only: .gitignore)
+# 4. the same config by importance sampling at the FORM design point (--method is, OpenTURNS)
+#                                                            -> study/results/reliability_is/
 #
 # Needs target/fmu/TramcarBrake.fmu (cargo run --release -p fmu -- --no-run) and the repository's
 # .venv (scripts/test.sh creates it, or: python3 -m venv .venv &&
@@ -23,3 +25,4 @@ PY=.venv/bin/python
     --out study/results/reliability
 "$PY" study/design.py --config study/design_example.toml --out study/results/design
 "$PY" study/design.py --config study/design_example_6t.toml --out study/results/design_6t
+"$PY" study/reliability.py --config study/reliability_example.toml --method is --out study/results/reliability_is

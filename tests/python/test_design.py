@@ -9,8 +9,8 @@
 - the chosen design meets every limit on the finer envelope (run again here, independently), and
   best.toml loads into reliability.py unchanged and into paper_study.py's --set;
 - the optimum agrees with an exhaustive grid within 0.5 % (two counts x two catalogue ropes);
-- the [reliability] check rejects a design at the edge of the window and a method that
-  reliability.py does not have yet fails with a clear message.
+- the [reliability] check rejects a design at the edge of the window and accepts one further in,
+  by crude MC and by subset simulation (reliability.py --method); an unknown method fails clearly.
 """
 
 from __future__ import annotations
@@ -244,12 +244,21 @@ def test_reliability_check_rejects_the_edge_of_the_window(fmu_path, tmp_path):
     assert (out / "reliability" / "check1" / "probabilities.csv").is_file()
 
 
-def test_an_unknown_method_fails_clearly_and_json_equals_toml(fmu_path, tmp_path):
-    bad = RELIABLE.replace('criterion = "estimate"', 'method = "form"')
-    if design.reliability_supports("form"):
-        pytest.skip("reliability.py has --method (issue 22): the pass-through is exercised by the mc test")
-    with pytest.raises(SystemExit, match="method = 'form' needs reliability.py --method"):
-        _run(tmp_path, fmu_path, bad)
+def test_a_small_probability_method_checks_the_design_and_json_equals_toml(fmu_path, tmp_path):
+    # The same check by subset simulation (reliability.py --method subset, OpenTURNS): the edge of
+    # the window is rejected again and a design further in accepted, and the check's own files say
+    # which method estimated `any_failure`.
+    sub = RELIABLE.replace('criterion = "estimate"', 'criterion = "estimate"\nmethod = "subset"\nruns_max = 3000')
+    res, out = _run(tmp_path, fmu_path, sub, "--no-figures")
+    s = res["summary"]
+    checks = s["reliability_checks"]
+    assert {c["method"] for c in checks} == {"subset"}
+    assert checks[0]["passes"] is False and checks[0]["probability"] > 0.3
+    assert checks[-1]["passes"] is True and checks[-1]["probability"] <= 0.1
+    probs = pd.read_csv(out / "reliability" / "check1" / "probabilities.csv").set_index("failure_mode")
+    assert probs.loc["any_failure", "method"] == "subset" and probs.loc["any_failure", "runs"] <= 3000
+    with pytest.raises(SystemExit, match="method must be one of"):
+        _run(tmp_path, fmu_path, RELIABLE.replace('criterion = "estimate"', 'method = "bogus"'))
     import tomllib
 
     nominal = start_values_of(fmu_path)
