@@ -187,8 +187,10 @@ pub trait Model: Clone + Send + 'static {
     fn me_event_indicators(&self, z: &mut [f64]) {
         z.fill(1.0);
     }
-    /// Event iteration at the current time (inputs from `values`); whether the continuous
-    /// states changed. Unchanged on error.
+    /// Event iteration at the current time (inputs from `values`); whether the master must
+    /// re-read the continuous states and restart its integrator (`valuesOfContinuousStatesChanged`):
+    /// true when the states jumped and also when the right-hand side switched (a mode change),
+    /// false when neither did. Unchanged on error.
     fn me_event_update(
         &mut self,
         values: &Values,

@@ -61,6 +61,22 @@ pub(super) const ALL_EVENTS: [Event; 13] = [
 /// the peak rope force exactly; no mode changes there).
 pub const EVENT_INDICATORS: usize = ALL_EVENTS.len() + 1;
 
+/// The value of a Model-Exchange event indicator whose switch the current mode cannot make: a
+/// constant away from zero, so that no indicator sits on zero over an interval (a master such
+/// as CVode warns about, and may mislocate, root functions that are identically zero).
+pub(super) const INACTIVE_INDICATOR: f64 = 1.0;
+
+/// Whether the rope force can have a peak in `mode`, i.e. whether the last Model-Exchange
+/// indicator (the tension rate) is active: braking, the rope carrying tension (taut or at
+/// its upper clamp) and the car or the rollers moving. With car and rollers both held the
+/// tension is constant and its rate exactly 0 for as long as they are held (issue 21: 764 of
+/// 3,796 evaluations of one run): the indicator is then inactive.
+pub(super) fn rope_peak_possible(mode: &Mode) -> bool {
+    mode.phase == Phase::Braking
+        && matches!(mode.rope, Rope::Taut | Rope::ClampHigh)
+        && !(mode.car == Car::Stuck && mode.roller == Roller::Stuck)
+}
+
 /// The event functions active in `mode`, in priority order (the first negative one is handled
 /// first when several switch at the same instant).
 pub(super) fn active_events(mode: &Mode, p: &Params) -> ([Event; MAX_EVENTS], usize) {

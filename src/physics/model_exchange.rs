@@ -4,7 +4,9 @@
 //! integrator is not used.
 
 use super::arrest::{Arrest, Input, SimError};
-use super::events::{active_events, ALL_EVENTS, EVENT_INDICATORS};
+use super::events::{
+    active_events, rope_peak_possible, ALL_EVENTS, EVENT_INDICATORS, INACTIVE_INDICATOR,
+};
 use super::modes::Phase;
 use super::state::*;
 use crate::solver::{System, MAX_EVENTS};
@@ -74,12 +76,15 @@ impl Arrest {
     }
 
     /// Event indicators in the fixed order of [`EVENT_INDICATORS`]: the event function of each
-    /// active switch (> 0 while its mode holds), 1 for the switches the current mode cannot make.
+    /// active switch (> 0 while its mode holds, zero only at its switch), the constant
+    /// [`INACTIVE_INDICATOR`] for the switches the current mode cannot make; last the tension
+    /// rate where the rope force can peak ([`rope_peak_possible`]), else the constant. No
+    /// indicator is identically zero over an interval in any mode.
     pub fn me_event_indicators(&self) -> [f64; EVENT_INDICATORS] {
         let (kinds, n) = active_events(&self.mode, &self.params);
         let mut g = [0.0; MAX_EVENTS];
         self.frozen().events(self.t, &self.state_now(), &mut g);
-        let mut z = [1.0; EVENT_INDICATORS];
+        let mut z = [INACTIVE_INDICATOR; EVENT_INDICATORS];
         for (zi, kind) in z.iter_mut().zip(ALL_EVENTS) {
             if let Some(i) = kinds[..n].iter().position(|&k| k == kind) {
                 // shifted up by a hair (helper "me", issue 5): a master's located root
@@ -87,16 +92,25 @@ impl Arrest {
                 *zi = g[i] + 1e-10 * (1.0 + g[i].abs());
             }
         }
-        z[ALL_EVENTS.len()] = self
-            .frozen()
-            .tension_rate(self.t, &self.state_now())
-            .unwrap_or(1.0);
+        z[ALL_EVENTS.len()] = if rope_peak_possible(&self.mode) {
+            self.frozen()
+                .tension_rate(self.t, &self.state_now())
+                .unwrap_or(INACTIVE_INDICATOR)
+        } else {
+            INACTIVE_INDICATOR
+        };
         z
     }
 
     /// Event iteration at the current time: apply every mode switch whose event function is
-    /// negative (impact jump, stops, break-away, ...). Returns whether the continuous states
-    /// changed (their new values are in `me_states`).
+    /// negative (impact jump, stops, break-away, ...). Returns whether the master's integrator
+    /// must start afresh: the continuous states jumped (their new values are in `me_states`)
+    /// or the mode switched, which changes the right-hand side discontinuously (break-away,
+    /// re-stick, slack/taut, a clamp bound, ...) although the states stay. A multistep
+    /// integrator that kept its history across such a switch would step over the
+    /// discontinuity with the old mode's derivatives (issue 21: CVode in the Reference FMUs'
+    /// fmusim, which restarts only when told). An event that switches nothing (the rope-force
+    /// peak, a sign change of the tension rate) returns false.
     pub fn me_event_update(
         &mut self,
         event: &mut dyn FnMut(std::fmt::Arguments<'_>),
@@ -109,10 +123,13 @@ impl Arrest {
         next.settle(self.t, &mut y, event)?;
         next.integ.y = y;
         next.integ.forget();
+        let switched = next.mode != self.mode;
         *self = next;
-        Ok(y.iter()
+        let jumped = y
+            .iter()
             .zip(&before)
-            .any(|(a, b)| a.to_bits() != b.to_bits()))
+            .any(|(a, b)| a.to_bits() != b.to_bits());
+        Ok(jumped || switched)
     }
 
     /// After an accepted step of the master's integrator: update the running extremes (sampled

@@ -90,7 +90,11 @@ impl<M: Model, S: Standard> Instance<M, S> {
     /// The event iteration of the model at the current time (mode switches, jumps of the
     /// continuous states). The model settles every switch in one call, so no further
     /// iteration is needed; it never asks to terminate, its nominals never change and it has
-    /// no time events. A model failure leaves values and model as they were and puts the
+    /// no time events. `valuesOfContinuousStatesChanged` is the model's answer to "must the
+    /// master restart its integrator" (`Model::me_event_update`): true when the states jumped
+    /// and also when a mode switch changed the right-hand side, so that a master that
+    /// restarts only when the standard's flags say so (the Reference FMUs' fmusim) does not
+    /// step over the discontinuity with its old history. A model failure leaves values and model as they were and puts the
     /// instance into the error state. `info` is `None` when the master passed NULL for what
     /// the standard requires (`what` names it).
     pub(crate) fn event_iteration(
