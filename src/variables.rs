@@ -7,7 +7,7 @@
 // Rule: entry `i` has value reference `i` (checked by build.rs). Signs: one coordinate along the
 // incline, positive downhill; the intercepting door stands at x = 0.
 
-use model_description::Deps::{All, Of};
+use model_description::Deps::Of;
 use model_description::{Capabilities, LogCategory, ModelInfo, UnitDef, VarDef};
 
 pub const MODEL_INFO: ModelInfo = ModelInfo {
@@ -87,6 +87,202 @@ const BRAKING_FORCE_DEPS: &[&str] = &[
     "absorber.frictionRadius",
     "absorber.springPreload",
     "absorber.frictionSurfaces",
+];
+
+// Dependencies of the initial unknowns (`ModelStructure/InitialUnknowns`) on the parameters
+// and the input: what the values at the start time are computed from, exact (checked against
+// the physics by tests/dependencies.rs, each known perturbed alone at several starts; issue 21:
+// OMSimulator takes an initial unknown without a list to depend on every known, the input too,
+// and reported an algebraic loop in HoistRunaway.ssp). With the default startPosition = 0 the
+// impact is the first event, at the start: the values are those after it.
+/// The car's velocity after the impact at the start (m v0 / (m + m_d)), or v0 before the door.
+const START_VELOCITY_DEPS: &[&str] = &[
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "door.mass",
+];
+/// The rope tension at the start: the preload, and after an impact at the start the damping
+/// force of the stretch rate (up to the clamp at twice the elastic force).
+const START_ROPE_FORCE_DEPS: &[&str] = &[
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "door.mass",
+    "rope.preload",
+    "rope.axialStiffness",
+    "rope.damping",
+];
+/// The accelerations at the start: the forces on car and rollers in the mode at the start.
+const START_ACCELERATION_DEPS: &[&str] = &[
+    "externalForce",
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "shaft.angle",
+    "shaft.travelResistance",
+    "shaft.gravity",
+    "door.mass",
+    "absorber.count",
+    "absorber.rollerRadius",
+    "absorber.rollerInertia",
+    "absorber.frictionSurfaces",
+    "absorber.frictionCoefficient",
+    "absorber.frictionRadius",
+    "absorber.springPreload",
+    "rope.preload",
+    "rope.axialStiffness",
+    "rope.freeLength",
+    "rope.damping",
+    "rope.linearDensity",
+];
+/// The roller's acceleration at the start (the rope's stiffness does not enter: the tension at
+/// the start is the preload, or the clamp at twice it).
+const START_PAYOUT_ACCELERATION_DEPS: &[&str] = &[
+    "externalForce",
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "shaft.angle",
+    "shaft.travelResistance",
+    "shaft.gravity",
+    "door.mass",
+    "absorber.count",
+    "absorber.rollerRadius",
+    "absorber.rollerInertia",
+    "absorber.frictionSurfaces",
+    "absorber.frictionCoefficient",
+    "absorber.frictionRadius",
+    "absorber.springPreload",
+    "rope.preload",
+    "rope.freeLength",
+    "rope.damping",
+    "rope.linearDensity",
+];
+/// The Booleans that say which mode the start is in (rollers slipping, car and rollers held):
+/// switches of the forces at the start (START_ACCELERATION_DEPS) against the stiction limits
+/// (track resistance, static friction ratio). A switch shows a known only where it flips, so
+/// the check is one-sided for these: each must name every known that changed it.
+const START_MODE_DEPS: &[&str] = &[
+    "externalForce",
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "shaft.angle",
+    "shaft.travelResistance",
+    "shaft.gravity",
+    "door.mass",
+    "absorber.count",
+    "absorber.rollerRadius",
+    "absorber.rollerInertia",
+    "absorber.frictionSurfaces",
+    "absorber.frictionCoefficient",
+    "absorber.staticFrictionRatio",
+    "absorber.frictionRadius",
+    "absorber.springPreload",
+    "rope.preload",
+    "rope.axialStiffness",
+    "rope.freeLength",
+    "rope.damping",
+    "rope.linearDensity",
+];
+/// Whether the rope is broken at the start: the tension at the start against the breaking force.
+const START_BROKEN_DEPS: &[&str] = &[
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "door.mass",
+    "rope.preload",
+    "rope.axialStiffness",
+    "rope.damping",
+    "rope.breakingForce",
+];
+/// Whether the rope is slack at the start: its elastic stretch (preload and span stiffness), or
+/// broken.
+const START_SLACK_DEPS: &[&str] = &[
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "door.mass",
+    "rope.preload",
+    "rope.axialStiffness",
+    "rope.freeLength",
+    "rope.damping",
+    "rope.breakingForce",
+];
+/// Whether the rope is exhausted at the start: the mode at the start and the reserve.
+const START_EXHAUSTED_DEPS: &[&str] = &[
+    "externalForce",
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "shaft.angle",
+    "shaft.travelResistance",
+    "shaft.gravity",
+    "door.mass",
+    "absorber.count",
+    "absorber.rollerRadius",
+    "absorber.rollerInertia",
+    "absorber.frictionSurfaces",
+    "absorber.frictionCoefficient",
+    "absorber.staticFrictionRatio",
+    "absorber.frictionRadius",
+    "absorber.springPreload",
+    "rope.preload",
+    "rope.axialStiffness",
+    "rope.freeLength",
+    "rope.damping",
+    "rope.linearDensity",
+    "rope.reserve",
+];
+/// The closed-form braking distance (docs/MODEL.md): every parameter of the car, the door, the
+/// absorbers and the rope that enters the energy balance and the rope's elasticity.
+const ESTIMATED_BRAKING_DISTANCE_DEPS: &[&str] = &[
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "shaft.angle",
+    "shaft.travelResistance",
+    "shaft.gravity",
+    "door.mass",
+    "absorber.count",
+    "absorber.rollerRadius",
+    "absorber.rollerInertia",
+    "absorber.frictionSurfaces",
+    "absorber.frictionCoefficient",
+    "absorber.frictionRadius",
+    "absorber.springPreload",
+    "rope.preload",
+    "rope.axialStiffness",
+    "rope.freeLength",
+    "rope.linearDensity",
+];
+/// Track-resistance power at the start: f M g cos(alpha) |v|.
+const START_TRACK_POWER_DEPS: &[&str] = &[
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "shaft.angle",
+    "shaft.travelResistance",
+    "shaft.gravity",
+    "door.mass",
+];
+/// External power at the start: externalForce times the velocity at the start.
+const START_EXTERNAL_POWER_DEPS: &[&str] = &[
+    "externalForce",
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "door.mass",
+];
+/// Rope-damping power at the start: the damping force times the stretch rate, all ropes.
+const START_DAMPING_POWER_DEPS: &[&str] = &[
+    "tramcar.mass",
+    "tramcar.initialVelocity",
+    "tramcar.startPosition",
+    "door.mass",
+    "absorber.count",
+    "rope.preload",
+    "rope.axialStiffness",
+    "rope.damping",
 ];
 
 pub const VARIABLES: &[VarDef] = &[
@@ -181,31 +377,31 @@ pub const VARIABLES: &[VarDef] = &[
     VarDef::calculated_parameter(28, "gravityDrive", "N",
         Of(&["tramcar.mass", "shaft.angle", "shaft.travelResistance", "shaft.gravity", "door.mass"]),
         "Net downhill drive M g (sin alpha - f cos alpha) on car and door, M = m + m_d"),
-    VarDef::calculated_parameter(29, "estimatedBrakingDistance", "m", All,
+    VarDef::calculated_parameter(29, "estimatedBrakingDistance", "m", Of(ESTIMATED_BRAKING_DISTANCE_DEPS),
         "Closed-form braking distance for startPosition = 0 and no external force; +inf when N F_k <= M g s_e (the absorbers cannot stop the car)"),
     // ---- input
     VarDef::real_input(30, "externalForce", "N", 0.0, -1.0e8, 1.0e8,
         "External force on the car along the incline, downhill positive (a hoist rope hauling the car pulls negative)"),
     // ---- outputs
-    VarDef::real_output(31, "brakingDistance", "m", Of(&["tramcar.position"]), Of(&["tramcar.startPosition"]),
+    VarDef::real_output(31, "brakingDistance", "m", Of(&["tramcar.position"]), Of(&[]),
         "Greatest car displacement past the door so far, max(0, x)"),
-    VarDef::real_output(32, "ropeForce", "N", Of(ROPE_DEPS), All,
+    VarDef::real_output(32, "ropeForce", "N", Of(ROPE_DEPS), Of(START_ROPE_FORCE_DEPS),
         "Tension T of one braking rope (>= 0; 0 when slack or broken)"),
-    VarDef::real_output(33, "peakRopeForce", "N", Of(&[]), All,
+    VarDef::real_output(33, "peakRopeForce", "N", Of(&[]), Of(START_ROPE_FORCE_DEPS),
         "Largest tension of one braking rope so far"),
     VarDef::real_output(34, "tramcar.position", "m", Of(&["tramcar.position"]), Of(&["tramcar.startPosition"]),
         "Car position x along the incline, downhill positive, door at 0"),
-    VarDef::real_output(35, "tramcar.velocity", "m/s", Of(&["tramcar.velocity"]), All,
+    VarDef::real_output(35, "tramcar.velocity", "m/s", Of(&["tramcar.velocity"]), Of(START_VELOCITY_DEPS),
         "Car velocity v, downhill positive (after the impact: car and door together)")
         .derivative("tramcar.position", Of(&["tramcar.velocity"])),
-    VarDef::real_output(36, "tramcar.acceleration", "m/s2", Of(ACCELERATION_DEPS), All,
+    VarDef::real_output(36, "tramcar.acceleration", "m/s2", Of(ACCELERATION_DEPS), Of(START_ACCELERATION_DEPS),
         "Car acceleration dv/dt, downhill positive (negative while braking)")
         .derivative("tramcar.velocity", Of(ACCELERATION_DEPS)),
-    VarDef::real_output(37, "peakDeceleration", "m/s2", Of(&[]), All,
+    VarDef::real_output(37, "peakDeceleration", "m/s2", Of(&[]), Of(&[]),
         "Largest deceleration -dv/dt after the impact so far (the impact's velocity jump is not counted)"),
     VarDef::real_output(38, "rope.payout", "m", Of(&["rope.payout"]), Of(&[]),
         "Rope paid out from one roller, p = r * roller angle (the field measure of braking length)"),
-    VarDef::real_output(39, "rope.payoutSpeed", "m/s", Of(&["rope.payoutSpeed"]), All,
+    VarDef::real_output(39, "rope.payoutSpeed", "m/s", Of(&["rope.payoutSpeed"]), Of(&[]),
         "Pay-out speed w = dp/dt of one roller (>= 0)")
         .derivative("rope.payout", Of(&["rope.payoutSpeed"])),
     VarDef::real_output(40, "absorber.absorbedEnergy", "J", Of(&["absorber.absorbedEnergy"]), Of(&[]),
@@ -214,45 +410,58 @@ pub const VARIABLES: &[VarDef] = &[
         "Friction-plate temperature of one absorber (adiabatic: ambient + work / heat capacity)"),
     VarDef::discrete_real_output(42, "arrestTime", "s", Of(&[]),
         "Time from the impact to the first stop of the car; 0 until that stop"),
-    VarDef::boolean_output(43, "absorber.slipping", All,
+    VarDef::boolean_output(43, "absorber.slipping", Of(START_MODE_DEPS),
         "True while the absorber rollers turn (kinetic friction); false while stuck"),
-    VarDef::boolean_output(44, "rope.slack", All,
+    VarDef::boolean_output(44, "rope.slack", Of(START_SLACK_DEPS),
         "True while the braking rope carries no tension (elastic stretch <= 0) or is broken"),
-    VarDef::boolean_output(45, "arrested", All,
+    VarDef::boolean_output(45, "arrested", Of(START_MODE_DEPS),
         "True when car and rollers have come to rest and are held (both stuck)"),
-    VarDef::boolean_output(46, "rope.exhausted", All,
+    VarDef::boolean_output(46, "rope.exhausted", Of(START_EXHAUSTED_DEPS),
         "True once the rope pay-out has reached rope.reserve (rope end anchored, roller stuck for good)"),
-    VarDef::boolean_output(47, "rope.broken", All,
+    VarDef::boolean_output(47, "rope.broken", Of(START_BROKEN_DEPS),
         "True once the rope tension has exceeded rope.breakingForce (no tension for the rest of the run)"),
     // ---- further continuous states and the state derivatives (Model Exchange; in
     // Co-Simulation they report the energy account and the rates at the communication point)
     VarDef::real_local(48, "rope.stretch", "m",
-        "Elastic stretch delta = x - p + e0 of one braking rope (the rope pulls while > 0)"),
+        "Elastic stretch delta = x - p + e0 of one braking rope (the rope pulls while > 0)")
+        .initial_deps(Of(&["rope.preload", "rope.axialStiffness", "rope.freeLength"])),
     VarDef::real_local(49, "rope.stretchRate", "m/s", "d(rope.stretch)/dt = v - w")
-        .derivative("rope.stretch", Of(&["tramcar.velocity", "rope.payoutSpeed"])),
+        .derivative("rope.stretch", Of(&["tramcar.velocity", "rope.payoutSpeed"]))
+        .initial_deps(Of(START_VELOCITY_DEPS)),
     VarDef::real_local(50, "rope.payoutAcceleration", "m/s2",
         "d(rope.payoutSpeed)/dt: angular acceleration of the roller times its radius")
-        .derivative("rope.payoutSpeed", Of(ACCELERATION_DEPS)),
+        .derivative("rope.payoutSpeed", Of(ACCELERATION_DEPS))
+        .initial_deps(Of(START_PAYOUT_ACCELERATION_DEPS)),
     VarDef::real_local(51, "absorber.absorbedPower", "W",
         "d(absorber.absorbedEnergy)/dt: friction power of all absorbers")
-        .derivative("absorber.absorbedEnergy", Of(FRICTION_DEPS)),
+        .derivative("absorber.absorbedEnergy", Of(FRICTION_DEPS))
+        .initial_deps(Of(&[])),
     VarDef::real_local(52, "absorber.heatingRate", "K/s",
         "d(absorber.plateTemperature)/dt")
-        .derivative("absorber.plateTemperature", Of(FRICTION_DEPS)),
+        .derivative("absorber.plateTemperature", Of(FRICTION_DEPS))
+        .initial_deps(Of(&[])),
     VarDef::real_local(53, "energy.trackResistance", "J",
-        "Work of the track resistance on car (and door) so far (energy account)"),
+        "Work of the track resistance on car (and door) so far (energy account)")
+        .initial_deps(Of(&[])),
     VarDef::real_local(54, "energy.trackResistancePower", "W", "d(energy.trackResistance)/dt")
-        .derivative("energy.trackResistance", Of(&["tramcar.velocity"])),
+        .derivative("energy.trackResistance", Of(&["tramcar.velocity"]))
+        .initial_deps(Of(START_TRACK_POWER_DEPS)),
     VarDef::real_local(55, "energy.externalWork", "J",
-        "Work of externalForce on the car so far (energy account; positive when it drives the car)"),
+        "Work of externalForce on the car so far (energy account; positive when it drives the car)")
+        .initial_deps(Of(&[])),
     VarDef::real_local(56, "energy.externalPower", "W", "d(energy.externalWork)/dt")
-        .derivative("energy.externalWork", Of(&["externalForce", "tramcar.velocity"])),
+        .derivative("energy.externalWork", Of(&["externalForce", "tramcar.velocity"]))
+        .initial_deps(Of(START_EXTERNAL_POWER_DEPS)),
     VarDef::real_local(57, "energy.ropeDamping", "J",
-        "Energy dissipated by the damping of all braking ropes so far (energy account)"),
+        "Energy dissipated by the damping of all braking ropes so far (energy account)")
+        .initial_deps(Of(&[])),
     VarDef::real_local(58, "energy.ropeDampingPower", "W", "d(energy.ropeDamping)/dt")
-        .derivative("energy.ropeDamping", Of(ROPE_DEPS)),
+        .derivative("energy.ropeDamping", Of(ROPE_DEPS))
+        .initial_deps(Of(START_DAMPING_POWER_DEPS)),
     VarDef::real_local(59, "energy.neglectedTerms", "J",
-        "Work of the terms the equations of motion neglect (the rope span's changing length), so far; small"),
+        "Work of the terms the equations of motion neglect (the rope span's changing length), so far; small")
+        .initial_deps(Of(&[])),
     VarDef::real_local(60, "energy.neglectedTermsPower", "W", "d(energy.neglectedTerms)/dt")
-        .derivative("energy.neglectedTerms", Of(ROPE_DEPS)),
+        .derivative("energy.neglectedTerms", Of(ROPE_DEPS))
+        .initial_deps(Of(&[])),
 ];

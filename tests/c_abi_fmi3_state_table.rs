@@ -565,3 +565,48 @@ fn time_and_event_indicators_alone_can_be_read_wherever_gets_are_allowed() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The two count queries of Model Exchange answer in every state of a Model Exchange instance
+/// (issue 21: the Rust fmusim asks for the number of states in Continuous-Time Mode), with the
+/// same numbers everywhere, those of modelDescription.xml; a Co-Simulation instance refuses
+/// them in every state, naming Model Exchange.
+#[test]
+fn the_count_queries_answer_in_every_state_of_model_exchange() {
+    let l = lib3();
+    for kind in KINDS {
+        for state in states_of(kind) {
+            let mut f = in_state(kind, state);
+            f.new_messages();
+            let (mut n_x, mut n_z) = (usize::MAX, usize::MAX);
+            // SAFETY: a live instance; the outputs point to locals.
+            let (sx, sz) = unsafe {
+                (
+                    l.fmi3GetNumberOfContinuousStates(f.c, &mut n_x),
+                    l.fmi3GetNumberOfEventIndicators(f.c, &mut n_z),
+                )
+            };
+            let context = format!("{} ({kind:?})", state.name());
+            if kind.is_me() {
+                assert_eq!((sx, sz), (OK, OK), "{context}: {:?}", f.new_messages());
+                assert_eq!((n_x, n_z), (nx(), nz()), "{context}");
+            } else {
+                assert_eq!((sx, sz), (ERROR, ERROR), "{context}");
+                assert_eq!((n_x, n_z), (usize::MAX, usize::MAX), "{context}: written");
+                let errors = f.new_errors();
+                assert_eq!(errors.len(), 2, "{context}: {errors:?}");
+                assert!(
+                    errors.iter().all(|m| m.contains("Model Exchange")),
+                    "{context}: {errors:?}"
+                );
+            }
+        }
+    }
+    // and those are the physics' numbers
+    assert_eq!(
+        (nx(), nz()),
+        (
+            tramcar_brake::physics::NS,
+            tramcar_brake::physics::EVENT_INDICATORS
+        )
+    );
+}

@@ -10,10 +10,13 @@
 //!   look-up, range checks and their messages), [`snapshot`] (what an FMU state holds, and
 //!   when cached values are recomputed), [`serialize`] (its checked byte format),
 //!   [`standard`] (what a standard tells the shared code), [`instance`] (`Instance<M, S>`:
-//!   the bodies of the functions both standards share) and [`ffi`] (the C-boundary helpers);
+//!   the bodies of the functions both standards share), [`ffi`] (the C-boundary helpers) and
+//!   [`dependencies`] (a model's declared `ModelStructure` dependencies checked against
+//!   what its values depend on, for the models' tests);
 //! - [`fmi2`] and [`fmi3`]: each standard's state machine table, its functions on `Instance`
 //!   (named after its C functions), the C types of its headers and its `export_fmi*!` shell.
 
+pub mod dependencies;
 pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;

@@ -8,7 +8,17 @@
 //! the first line exactly as in modelDescription.xml, numbers unquoted as C floating-point
 //! literals (here the shortest text that reads back to the same `f64`), Booleans as 0 and 1,
 //! times increasing, at most 1 MB.
+//!
+//! Booleans are written `0` and `1` (and Integers without a decimal point), not as the Real
+//! literals `0.0` and `1.0`: the Reference FMUs' fmusim (v0.0.39, `FMIParseValues`) accepts
+//! only `0`, `1`, `false` and `true` for a Boolean in both standards and reads an Integer with
+//! `strtol` up to the end of the cell; fmpy (`fmpy.util.read_csv`) reads every cell with
+//! `float()`, so it accepts `0`/`1` and refuses `false`/`true`. `0`/`1` is therefore the one
+//! spelling both read, for the FMI 2.0 and the FMI 3.0 FMU alike, which carry the same files
+//! (the Rust fmusim 0.8.0 reads FMI 2.0 Booleans as 0/1 or false/true, but FMI 3.0 Booleans
+//! only as `true`/`false`, with Rust's `bool` parser: see docs/importers.md).
 
+use model_description::VarType;
 use tramcar_brake::variables::{MODEL_INFO, VARIABLES};
 
 use crate::scenario::Trajectory;
@@ -34,6 +44,21 @@ fn literal(x: f64) -> Result<String, String> {
         Ok(format!("{x:?}"))
     } else {
         Err(format!("{x} has no C literal"))
+    }
+}
+
+/// One cell of the column `name`: a Boolean of the table as `0` / `1`, an Integer as a decimal
+/// integer, anything else as a floating-point literal. A Boolean that is not 0 or 1, or an
+/// Integer that is not a whole number, is refused.
+fn cell(name: &str, x: f64) -> Result<String, String> {
+    match VARIABLES.iter().find(|v| v.name == name).map(|v| v.ty) {
+        Some(VarType::Boolean) if x == 0.0 || x == 1.0 => Ok(format!("{}", x as u8)),
+        Some(VarType::Boolean) => Err(format!("{x} is not a Boolean (0 or 1)")),
+        Some(VarType::Integer) if x.fract() == 0.0 && x.abs() <= i32::MAX as f64 => {
+            Ok(format!("{}", x as i32))
+        }
+        Some(VarType::Integer) => Err(format!("{x} is not an Integer")),
+        _ => literal(x),
     }
 }
 
@@ -78,7 +103,7 @@ pub fn reference_csv(reference: &Trajectory) -> Result<String, String> {
         let cells: Result<Vec<String>, String> = row
             .iter()
             .zip(&names)
-            .map(|(&x, name)| literal(x).map_err(|e| format!("{name} at t = {}: {e}", row[0])))
+            .map(|(&x, name)| cell(name, x).map_err(|e| format!("{name} at t = {}: {e}", row[0])))
             .collect();
         out.push_str(&cells?.join(","));
         out.push('\n');
@@ -192,6 +217,24 @@ mod tests {
         assert!(e.contains("a at t = 0"), "{e}");
         assert!(reference_csv(&trajectory(vec![vec![0.0, 1.0], vec![stop, 1.0, 0.0]])).is_err());
         assert!(reference_csv(&trajectory(vec![])).is_err());
+    }
+
+    #[test]
+    fn booleans_are_written_0_and_1_as_fmusim_and_fmpy_read_them() {
+        let stop = MODEL_INFO.default_stop_time;
+        let t = |rows| Trajectory {
+            names: vec!["arrested", "brakingDistance"],
+            rows,
+        };
+        let csv = reference_csv(&t(vec![vec![0.0, 0.0, 0.0], vec![stop, 1.0, 1.0]])).unwrap();
+        assert_eq!(
+            csv,
+            format!("\"time\",\"arrested\",\"brakingDistance\"\n0.0,0,0.0\n{stop:?},1,1.0\n")
+        );
+        let e = reference_csv(&t(vec![vec![0.0, 0.5, 0.0], vec![stop, 1.0, 1.0]])).unwrap_err();
+        assert!(e.contains("arrested at t = 0") && e.contains("not a Boolean"), "{e}");
+        assert_eq!(cell("absorber.count", 2.0).unwrap(), "2");
+        assert!(cell("absorber.count", 2.5).is_err());
     }
 
     #[test]

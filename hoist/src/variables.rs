@@ -9,7 +9,7 @@
 // Rope speeds and pay-out are positive when the drum lets rope out (the car goes down),
 // negative while it hauls in; drum speed and motor torque are positive in the pay-out sense.
 
-use model_description::Deps::{All, Of};
+use model_description::Deps::Of;
 use model_description::{Capabilities, LogCategory, ModelInfo, UnitDef, VarDef};
 
 pub const MODEL_INFO: ModelInfo = ModelInfo {
@@ -157,6 +157,8 @@ pub const VARIABLES: &[VarDef] = &[
         "True while the rope carries no tension: the span is slack (the bounded damping never lets it push) or the rope has failed"),
     VarDef::boolean_output(27, "rope.failed", Of(&["failureTime"]),
         "True from failureTime on: the rope (coupling pin) has failed and carries no force"),
-    VarDef::boolean_output(28, "motor.saturated", All,
+    // the switch of the torque demand at the start against the limit (a switch shows a known
+    // only where it flips: tests/dependencies.rs checks this list one-sided)
+    VarDef::boolean_output(28, "motor.saturated", Of(TORQUE_DEPS),
         "True while the speed controller asks for more than motor.maxTorque (the torque is limited)"),
 ];

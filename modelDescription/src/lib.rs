@@ -192,6 +192,14 @@ impl VarDef {
         self
     }
 
+    /// The dependencies of this initial unknown on the parameters and inputs
+    /// (`ModelStructure/InitialUnknowns`): for a continuous state or a state derivative, whose
+    /// constructor ([`VarDef::real_local`]) leaves them `All` until given.
+    pub const fn initial_deps(mut self, deps: Deps) -> VarDef {
+        self.initial_deps = deps;
+        self
+    }
+
     /// This parameter feeds field `field` of the physics' parameter struct: the generated
     /// `params_from` sets that field from the variable's value (a Real into an `f64` field, an
     /// Integer into a `u32` field; another pairing does not compile).

@@ -573,9 +573,24 @@ fn rates_are_the_time_derivatives_of_the_outputs() {
     assert_eq!(r.acceleration, o0.acceleration);
 }
 
+/// What one event of `me_run` did: the mode switched, the states jumped, and whether the
+/// update asked for a restart of the integrator.
+#[derive(Debug)]
+struct MeEvent {
+    switched: bool,
+    jumped: bool,
+    restart: bool,
+}
+
 /// A minimal Model-Exchange master: fixed-step RK4 on `me_derivatives`, an indicator that turns
 /// negative is located by bisection of the last step, then `me_event_update`.
 fn me_run(p: Params, t_end: f64, h: f64) -> Arrest {
+    me_run_events(p, t_end, h).0
+}
+
+/// `me_run`, with what each event did.
+fn me_run_events(p: Params, t_end: f64, h: f64) -> (Arrest, Vec<MeEvent>) {
+    let mut events = Vec::new();
     let mut a = Arrest::new(p, 1e-8).unwrap();
     let deriv = |a: &mut Arrest, t: f64, y: &[f64; NS]| {
         a.me_set(t, y).unwrap();
@@ -600,10 +615,17 @@ fn me_run(p: Params, t_end: f64, h: f64) -> Arrest {
         let z0 = a.me_event_indicators();
         let step = h.min(t_end - t);
         rk4(&mut a, t, y0, step);
-        // a sign change either way, as FMI masters see events
+        // a sign change either way, as FMI masters see events; and between events no
+        // indicator is exactly zero (issue 21: CVode warns about, and can mislocate, a root
+        // function that is identically zero)
         let crossed = |a: &Arrest| {
-            a.me_event_indicators()
-                .iter()
+            let z = a.me_event_indicators();
+            assert!(
+                z.iter().all(|&z| z != 0.0),
+                "an event indicator is exactly 0 between events at t = {}: {z:?}",
+                a.t
+            );
+            z.iter()
                 .zip(&z0)
                 .any(|(z, z0)| (*z0 > 0.0) != (*z > 0.0))
         };
@@ -622,13 +644,19 @@ fn me_run(p: Params, t_end: f64, h: f64) -> Arrest {
             rk4(&mut a, t, y0, hi);
             t += hi;
             a.me_completed_step();
-            a.me_event_update(&mut |_| {}).unwrap();
+            let (mode, y) = (a.mode(), a.me_states());
+            let restart = a.me_event_update(&mut |_| {}).unwrap();
+            events.push(MeEvent {
+                switched: a.mode() != mode,
+                jumped: a.me_states() != y,
+                restart,
+            });
         } else {
             t += step;
             a.me_completed_step();
         }
     }
-    a
+    (a, events)
 }
 
 #[test]
@@ -649,6 +677,35 @@ fn the_model_exchange_view_reproduces_the_co_simulation_run() {
         );
         assert!(rel(me.absorbed_energy, cs.absorbed_energy) < 1e-6);
     }
+}
+
+/// Issue 21: the event update asks the master to restart its integrator (the flag that
+/// becomes valuesOfContinuousStatesChanged) at every switch of the mode, also when the states
+/// do not jump (the right-hand side does), and not at an event that switches nothing (a
+/// rope-force peak).
+#[test]
+fn the_event_update_asks_for_a_restart_at_every_mode_switch_and_only_there() {
+    let (_, events) = me_run_events(Params::default(), 3.0, 2e-4);
+    for e in &events {
+        assert_eq!(e.restart, e.switched || e.jumped, "{e:?}");
+    }
+    // the kinds of events of the default run: a switch without a jump (break-away, slack and
+    // taut, the clamps), a switch with one (the impact), a peak that switches nothing
+    assert!(events.iter().any(|e| e.switched && !e.jumped), "{events:?}");
+    assert!(events.iter().any(|e| e.jumped), "{events:?}");
+    assert!(events.iter().any(|e| !e.restart), "{events:?}");
+}
+
+/// Issue 21: with car and rollers held (arrested) the tension rate is exactly 0; its indicator
+/// is then the inactive constant, and no indicator is 0.
+#[test]
+fn no_event_indicator_sits_on_zero_while_the_car_is_held() {
+    let a = run(Params::default(), 8.0);
+    let m = a.mode();
+    assert!(matches!((m.car, m.roller), (Car::Stuck, Roller::Stuck)), "{m:?}");
+    let z = a.me_event_indicators();
+    assert!(z.iter().all(|&z| z != 0.0), "{z:?}");
+    assert_eq!(z[EVENT_INDICATORS - 1], 1.0);
 }
 
 #[test]

@@ -396,15 +396,43 @@ pub struct Deviation {
 /// nothing" (the standard would go to Terminated on fmi3Error; the tests assert the layer's
 /// choice, the state is unchanged after a refusal) and "error is a state" (its row is the
 /// standard's Terminated row, see the module comment).
-pub const DOCUMENTED: &[Deviation] = &[Deviation {
-    function: "fmi3EnterEventMode",
-    applies: |k| !k.is_me() && !k.event_mode_used(),
-    state: StepMode,
-    departure: Departure::RefusedByBody,
-    reason: "state.rs: \"Event Mode in Co-Simulation exists only for an instance created with \
-             eventModeUsed; fmi3EnterEventMode of a Co-Simulation instance without it is \
-             refused by its body\" (the message names eventModeUsed = false)",
-}];
+pub const DOCUMENTED: &[Deviation] = &[
+    Deviation {
+        function: "fmi3EnterEventMode",
+        applies: |k| !k.is_me() && !k.event_mode_used(),
+        state: StepMode,
+        departure: Departure::RefusedByBody,
+        reason: "state.rs: \"Event Mode in Co-Simulation exists only for an instance created with \
+                 eventModeUsed; fmi3EnterEventMode of a Co-Simulation instance without it is \
+                 refused by its body\" (the message names eventModeUsed = false)",
+    },
+    count_query("fmi3GetNumberOfContinuousStates", InitializationMode),
+    count_query("fmi3GetNumberOfContinuousStates", ContinuousTimeMode),
+    count_query("fmi3GetNumberOfContinuousStates", Terminated),
+    count_query("fmi3GetNumberOfContinuousStates", Error),
+    count_query("fmi3GetNumberOfEventIndicators", InitializationMode),
+    count_query("fmi3GetNumberOfEventIndicators", ContinuousTimeMode),
+    count_query("fmi3GetNumberOfEventIndicators", Terminated),
+    count_query("fmi3GetNumberOfEventIndicators", Error),
+];
+
+/// The reason the two count queries are allowed beyond the standard's lists.
+const COUNT_QUERY_REASON: &str = "state.rs: the numbers of continuous states and event \
+    indicators are pure queries whose answer never changes; the Reference FMUs allow them in \
+    every state and the Rust fmusim 0.8.0 calls fmi3GetNumberOfContinuousStates in \
+    Continuous-Time Mode (issue 21); Model Exchange only, as the standard says";
+
+/// A Model Exchange instance answers a count query in `state`, which the standard does not
+/// list for it (2.3.2 and 2.3.5 list Instantiated and Event Mode).
+const fn count_query(function: &'static str, state: S3) -> Deviation {
+    Deviation {
+        function,
+        applies: |k| k.is_me(),
+        state,
+        departure: Departure::Allows,
+        reason: COUNT_QUERY_REASON,
+    }
+}
 
 /// The documented departure for this call, if any.
 pub fn documented(function: &str, kind: Kind, state: S3) -> Option<&'static Deviation> {

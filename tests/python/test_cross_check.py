@@ -6,6 +6,7 @@ epsilon band around the reference)."""
 
 from __future__ import annotations
 
+import re
 import zipfile
 from pathlib import Path
 
@@ -147,3 +148,91 @@ def test_the_fresh_run_reproduces_the_reference_closely(fresh_run, reference):
         y, y_ref = fresh_run[name].astype(np.float64), reference[name]
         scale = max(1.0, float(np.max(np.abs(y_ref))))
         assert np.max(np.abs(y - y_ref)) <= 1e-6 * scale, name
+
+
+# ---------------------------------------------------------------- as the standard's importers read it
+
+# The Reference FMUs' fmusim (v0.0.39, the last C version) reads a CSV file (`--input-file`,
+# FMIStaticInput.c over csv.c) cell by cell with FMIParseValues (FMIUtil.c), by the variable's
+# type, for FMI 2.0 and FMI 3.0 alike: a Float32/Float64 (Real) cell is whitespace-separated
+# values each read with strtod, an integer cell values read with strtol/strtoul, and the cell
+# is refused unless that consumes it whole; a Boolean cell is values each exactly "0", "1",
+# "false" or "true" ("Values for Boolean must be one of 0, 1, false, or true."). The same
+# rules written out here (a C floating-point literal, a decimal integer):
+C_FLOAT = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf|infinity|nan)", re.IGNORECASE)
+C_INTEGER = re.compile(r"[+-]?\d+")
+FLOAT_TYPES = {"Real", "Float64", "Float32"}
+INTEGER_TYPES = {"Integer", "Enumeration", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64"}
+
+
+def fmusim_reads(type_: str, cell: str) -> bool:
+    """Whether fmusim's FMIParseValues accepts `cell` for a variable of `type_` (one value)."""
+    values = cell.split()
+    if len(values) != 1:
+        return False
+    if type_ in FLOAT_TYPES:
+        return C_FLOAT.fullmatch(values[0]) is not None
+    if type_ in INTEGER_TYPES:
+        return C_INTEGER.fullmatch(values[0]) is not None
+    if type_ == "Boolean":
+        return values[0] in ("0", "1", "false", "true")
+    raise AssertionError(f"no rule for {type_}")
+
+
+def read_as_fmusim(text: str, model_description) -> tuple[list[str], list[list[str]]]:
+    """The header and the cells, as fmusim's csv.c splits them (RFC 4180: comma, double
+    quotes), every cell checked with fmusim's rules for its variable's type; a refused cell
+    fails with its row, column and text."""
+    import csv
+    import io
+
+    types = {v.name: v.type for v in model_description.modelVariables}
+    rows = list(csv.reader(io.StringIO(text)))
+    header, body = rows[0], rows[1:]
+    assert header[0] == "time"
+    unknown = [n for n in header[1:] if n not in types]
+    assert not unknown, f"fmusim: Variable {unknown[0]} not found."
+    for i, row in enumerate(body, start=2):
+        assert len(row) == len(header), f"row {i}: {len(row)} columns for {len(header)} names"
+        assert fmusim_reads("Float64", row[0]), f"row {i}: time {row[0]!r}"
+        for name, cell in zip(header[1:], row[1:]):
+            assert fmusim_reads(types[name], cell), f"row {i}, {name} ({types[name]}): fmusim refuses {cell!r}"
+    return header, body
+
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+def test_the_reference_and_input_files_read_back_as_fmusim_and_fmpy_read_them(fmi, fmu_path, files):
+    """Issue 21: Booleans were written 0.0/1.0, which fmusim refuses. Both FMUs carry the same
+    files under extra/; each is read with the types of that FMU's modelDescription.xml, by
+    fmusim's rules and by fmpy's reader, and the two readings agree on every value."""
+    from fmpy import read_model_description
+    from fmpy.util import read_csv
+
+    fmu = fmu_path if fmi == "2.0" else fmu_path.parent / "fmi3" / fmu_path.name
+    md = read_model_description(str(fmu))
+    assert md.fmiVersion == fmi
+    with zipfile.ZipFile(fmu) as zf:
+        for name in ("TramcarBrake_ref.csv", "TramcarBrake_in.csv"):
+            text = zf.read(f"extra/{name}").decode()
+            assert text == files[name].read_text()
+            header, body = read_as_fmusim(text, md)
+            by_fmpy = read_csv(str(files[name]))
+            assert list(by_fmpy.dtype.names) == header
+            assert len(by_fmpy) == len(body)
+            types = {v.name: v.type for v in md.modelVariables}
+            for j, column in enumerate(header):
+                cells = [row[j] for row in body]
+                if types.get(column) == "Boolean":
+                    assert set(cells) <= {"0", "1"}, f"{name}: {column}: {set(cells)}"
+                    as_fmusim = np.array([1.0 if c in ("1", "true") else 0.0 for c in cells])
+                else:
+                    as_fmusim = np.array([float(c) for c in cells])
+                assert np.array_equal(by_fmpy[column], as_fmusim), f"{name}: {column}"
+
+
+def test_fmusims_rules_refuse_what_issue_21_found():
+    """The rules above are fmusim's: 0.0 is no Boolean, 2.0 no Integer, 1.5x no Float."""
+    assert not fmusim_reads("Boolean", "0.0") and not fmusim_reads("Boolean", "1.0")
+    assert fmusim_reads("Boolean", "1") and fmusim_reads("Boolean", "false")
+    assert not fmusim_reads("Integer", "2.0") and fmusim_reads("Int32", "-2")
+    assert not fmusim_reads("Float64", "1.5x") and fmusim_reads("Float64", "-2.5e-310")

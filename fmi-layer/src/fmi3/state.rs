@@ -18,12 +18,25 @@
 //! - Event Mode in Co-Simulation exists only for an instance created with `eventModeUsed`;
 //!   `fmi3EnterEventMode` of a Co-Simulation instance without it is refused by its body.
 //! - The standard lists the allowed calls per state (sections 2.3, 3.2.1, 4.2.1), and the table
-//!   follows those lists: `fmi3SetTime` only in Continuous-Time Mode, the numbers of states and
-//!   event indicators only in Instantiated and Event Mode, the nominals not before
+//!   follows those lists: `fmi3SetTime` only in Continuous-Time Mode, the nominals not before
 //!   Initialization Mode. The error state has the rows of Terminated (the standard sends an
 //!   instance to Terminated after `fmi3Error`; this layer keeps its own state, where
 //!   restoring an FMU state also works). `tests/c_abi_fmi3_state_table.rs` compares the table
 //!   with the standard's lists written out separately (`tests/common/standard3.rs`).
+//! - One departure toward leniency: `fmi3GetNumberOfContinuousStates` and
+//!   `fmi3GetNumberOfEventIndicators` are allowed in every state of a Model Exchange instance
+//!   (not only in Instantiated and Event Mode, as the standard lists them; fatal excepted).
+//!   They are pure queries whose answer never changes, the Reference FMUs allow them in every
+//!   state, and masters call them elsewhere: the Rust `fmusim` 0.8.0 calls
+//!   `fmi3GetNumberOfContinuousStates` in Continuous-Time Mode and failed on the strict table
+//!   (issue 21). They stay Model Exchange functions (refused by a Co-Simulation instance).
+//! - Where else the Reference FMUs (`src/fmi3Functions.c`, the `MASK_` of each function) allow
+//!   a query this table refuses, the refusal is kept on purpose: `fmi3Get{VariableType}` in
+//!   Instantiated (the standard lists no get there, 2.3.2; the calculated variables have no
+//!   value before initialization, and a start value is in modelDescription.xml), the clock,
+//!   interval and shift queries in every state (this FMU has no clocks: refused whatever the
+//!   state). Their other extra states are calls that change something (`fmi3SetTime` in Event
+//!   Mode, sets in Terminated) or states this FMU never enters.
 
 use std::fmt;
 
@@ -478,8 +491,8 @@ pub const TABLE: &[(Call, &str, States, States)] = &[
     (Call::GetEventIndicators,              "fmi3GetEventIndicators",              States::NONE,                      States::of(ME_EVALUATE)),
     (Call::GetContinuousStates,             "fmi3GetContinuousStates",             States::NONE,                      States::of(ME_EVALUATE)),
     (Call::GetNominalsOfContinuousStates,   "fmi3GetNominalsOfContinuousStates",   States::NONE,                      States::of(ME_EVALUATE)),
-    (Call::GetNumberOfEventIndicators,      "fmi3GetNumberOfEventIndicators",      States::NONE,                      States::of(&[Instantiated, EventMode])),
-    (Call::GetNumberOfContinuousStates,     "fmi3GetNumberOfContinuousStates",     States::NONE,                      States::of(&[Instantiated, EventMode])),
+    (Call::GetNumberOfEventIndicators,      "fmi3GetNumberOfEventIndicators",      States::NONE,                      States::of(ME_ANY)),
+    (Call::GetNumberOfContinuousStates,     "fmi3GetNumberOfContinuousStates",     States::NONE,                      States::of(ME_ANY)),
     (Call::EnterStepMode,                   "fmi3EnterStepMode",                   States::of(&[EventMode]),          States::NONE),
     (Call::GetOutputDerivatives,            "fmi3GetOutputDerivatives",            States::of(&[StepMode, StepDiscarded, Terminated, Error]), States::NONE),
     (Call::DoStep,                          "fmi3DoStep",                          States::of(&[StepMode]),           States::NONE),
