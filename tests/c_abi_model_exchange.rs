@@ -10,7 +10,8 @@ use std::ptr::{null, null_mut};
 
 /// A Model Exchange run from the current state (continuousTimeMode) to `t_end` with RK4 steps
 /// of `h`; an indicator that changes sign is located by bisection of the step length, then the
-/// event iteration. Returns the number of events.
+/// event iteration. Returns the number of events. Asserts on the way that no event indicator
+/// is exactly 0 between events.
 fn me_run(f: &Fmu, t_end: f64, h: f64) -> usize {
     let deriv = |t: f64, y: &[f64]| {
         assert_eq!(f.set_time(t), OK);
@@ -39,11 +40,15 @@ fn me_run(f: &Fmu, t_end: f64, h: f64) -> usize {
         let z0 = f.indicators();
         let step = h.min(t_end - t);
         rk4(t, &y0, step);
+        // a sign change either way; and between events no indicator is exactly zero (issue
+        // 21: a root function identically zero over an interval, as CVode warns about)
         let crossed = || {
-            f.indicators()
-                .iter()
-                .zip(&z0)
-                .any(|(z, z0)| (*z0 > 0.0) != (*z > 0.0))
+            let z = f.indicators();
+            assert!(
+                z.iter().all(|&z| z != 0.0),
+                "an event indicator is exactly 0 between events (after t = {t}): {z:?}"
+            );
+            z.iter().zip(&z0).any(|(z, z0)| (*z0 > 0.0) != (*z > 0.0))
         };
         let advanced = if crossed() {
             let (mut lo, mut hi) = (0.0, step);

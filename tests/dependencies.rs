@@ -7,8 +7,8 @@
 use fmi_layer::dependencies::{check_initial_unknowns, check_outputs_and_derivatives};
 use fmi_layer::model::{Model, Value, Values};
 use model_description::{
-    guid_of, instantiation_token_of, is_initial_unknown, model_description_xml,
-    parse_fmi3_model_description, parse_model_description, fmi3_model_description_xml,
+    fmi3_model_description_xml, guid_of, instantiation_token_of, is_initial_unknown,
+    model_description_xml, parse_fmi3_model_description, parse_model_description,
 };
 use tramcar_brake::generated::vr;
 use tramcar_brake::model::TramcarBrake;
@@ -73,12 +73,17 @@ fn every_output_and_state_derivative_has_exactly_the_dependencies_of_the_physics
     // the modes of the default experiment: impact and braking with slipping rollers and a
     // taut rope (0.2 s), the rollers stuck and the car moving (about 0.9 s), rocking on the
     // rope (1.5 s), at rest (8 s); and the approach of a car before the door
-    let mut probes: Vec<(TramcarBrake, Values)> =
-        [0.0, 0.2, 0.5, 0.85, 0.9, 1.5, 3.0, 8.0].iter().map(|&t| at(t, &[])).collect();
+    let mut probes: Vec<(TramcarBrake, Values)> = [0.0, 0.2, 0.5, 0.85, 0.9, 1.5, 3.0, 8.0]
+        .iter()
+        .map(|&t| at(t, &[]))
+        .collect();
     probes.push(at(0.1, &[(vr::TRAMCAR_START_POSITION, Value::Real(-2.0))]));
     probes.push(at(
         0.3,
-        &[(vr::ABSORBER_FRICTION_FADE, Value::Real(1e-3)), (vr::EXTERNAL_FORCE, Value::Real(500.0))],
+        &[
+            (vr::ABSORBER_FRICTION_FADE, Value::Real(1e-3)),
+            (vr::EXTERNAL_FORCE, Value::Real(500.0)),
+        ],
     ));
     let errors = check_outputs_and_derivatives(&probes);
     assert!(errors.is_empty(), "{}", errors.join("\n"));
@@ -89,18 +94,32 @@ fn every_output_and_state_derivative_has_exactly_the_dependencies_of_the_physics
 #[test]
 fn both_xmls_give_every_initial_unknown_a_dependencies_list() {
     let guid = guid_of(&MODEL_INFO, VARIABLES);
-    let md2 = parse_model_description(&model_description_xml(&MODEL_INFO, VARIABLES, &guid)).unwrap();
+    let md2 =
+        parse_model_description(&model_description_xml(&MODEL_INFO, VARIABLES, &guid)).unwrap();
     let initial = md2.model_structure.initial_unknowns.unwrap().unknowns;
-    let expected = VARIABLES.iter().filter(|v| is_initial_unknown(v, VARIABLES)).count();
+    let expected = VARIABLES
+        .iter()
+        .filter(|v| is_initial_unknown(v, VARIABLES))
+        .count();
     assert_eq!(initial.len(), expected);
     for u in &initial {
-        assert!(u.dependencies.is_some(), "FMI 2.0: InitialUnknown index {} has no dependencies", u.index);
+        assert!(
+            u.dependencies.is_some(),
+            "FMI 2.0: InitialUnknown index {} has no dependencies",
+            u.index
+        );
     }
     let token = instantiation_token_of(&MODEL_INFO, VARIABLES);
-    let md3 = parse_fmi3_model_description(&fmi3_model_description_xml(&MODEL_INFO, VARIABLES, &token)).unwrap();
+    let md3 =
+        parse_fmi3_model_description(&fmi3_model_description_xml(&MODEL_INFO, VARIABLES, &token))
+            .unwrap();
     let initial3 = md3.model_structure.initial_unknowns;
     assert_eq!(initial3.len(), expected);
     for u in &initial3 {
-        assert!(u.dependencies.is_some(), "FMI 3.0: InitialUnknown vr {} has no dependencies", u.value_reference);
+        assert!(
+            u.dependencies.is_some(),
+            "FMI 3.0: InitialUnknown vr {} has no dependencies",
+            u.value_reference
+        );
     }
 }

@@ -57,7 +57,11 @@ fn moves(v: &VarDef, value: Value) -> Vec<Value> {
             if let Some(y) = [x + step, x - step].into_iter().find(|y| inside(*y)) {
                 out.push(y);
             }
-            let large = if x == 0.0 { [-1.0, 1.0] } else { [0.5 * x, 2.0 * x] };
+            let large = if x == 0.0 {
+                [-1.0, 1.0]
+            } else {
+                [0.5 * x, 2.0 * x]
+            };
             out.extend(large.into_iter().map(|y| y.clamp(min, max)));
             out.retain(|y| *y != x);
             out.dedup();
@@ -130,9 +134,15 @@ fn compare(
 /// and `M::initialize` run at `start_time`. Returns the differences (empty: every initial
 /// unknown has a list, and it is exact at these points). A probe point the model refuses is
 /// an error of the caller (panics); a move it refuses (out of a combined range) is skipped.
-pub fn check_initial_unknowns<M: Model>(probes: &[&[(u32, Value)]], start_time: f64) -> Vec<String> {
+pub fn check_initial_unknowns<M: Model>(
+    probes: &[&[(u32, Value)]],
+    start_time: f64,
+) -> Vec<String> {
     let vars = M::VARIABLES;
-    let unknowns: Vec<&'static VarDef> = vars.iter().filter(|v| is_initial_unknown(v, vars)).collect();
+    let unknowns: Vec<&'static VarDef> = vars
+        .iter()
+        .filter(|v| is_initial_unknown(v, vars))
+        .collect();
     let knowns: Vec<&'static VarDef> = vars.iter().filter(|v| is_known(v)).collect();
     let mut actual = vec![BTreeSet::new(); unknowns.len()];
     let initialized = |values: &Values| {
@@ -151,7 +161,9 @@ pub fn check_initial_unknowns<M: Model>(probes: &[&[(u32, Value)]], start_time: 
                 let mut values = start.clone();
                 values.0[k.vr as usize] = p;
                 // a value the model refuses (out of a combined range) shows nothing
-                let Ok(after) = initialized(&values) else { continue };
+                let Ok(after) = initialized(&values) else {
+                    continue;
+                };
                 for (u, found) in unknowns.iter().zip(actual.iter_mut()) {
                     if !same(base.0[u.vr as usize], after.0[u.vr as usize]) {
                         found.insert(k.name);

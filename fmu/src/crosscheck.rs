@@ -232,7 +232,10 @@ mod tests {
             format!("\"time\",\"arrested\",\"brakingDistance\"\n0.0,0,0.0\n{stop:?},1,1.0\n")
         );
         let e = reference_csv(&t(vec![vec![0.0, 0.5, 0.0], vec![stop, 1.0, 1.0]])).unwrap_err();
-        assert!(e.contains("arrested at t = 0") && e.contains("not a Boolean"), "{e}");
+        assert!(
+            e.contains("arrested at t = 0") && e.contains("not a Boolean"),
+            "{e}"
+        );
         assert_eq!(cell("absorber.count", 2.0).unwrap(), "2");
         assert!(cell("absorber.count", 2.5).is_err());
     }

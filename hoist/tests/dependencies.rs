@@ -21,12 +21,18 @@ fn every_initial_unknown_has_exactly_the_dependencies_of_the_physics() {
     // the start, a motor too weak to hold the car
     let probes: Vec<Vec<(u32, Value)>> = vec![
         vec![],
-        vec![(vr::CAR_VELOCITY, Value::Real(0.5)), (vr::CAR_POSITION, Value::Real(-3.0))],
+        vec![
+            (vr::CAR_VELOCITY, Value::Real(0.5)),
+            (vr::CAR_POSITION, Value::Real(-3.0)),
+        ],
         vec![(vr::HOIST_RAMP_TIME, Value::Real(0.0))],
         vec![(vr::ROPE_INITIAL_TENSION, Value::Real(0.0))],
         vec![(vr::FAILURE_TIME, Value::Real(0.0))],
         vec![(vr::MOTOR_MAX_TORQUE, Value::Real(5000.0))],
-        vec![(vr::HOIST_RAMP_TIME, Value::Real(0.0)), (vr::CAR_VELOCITY, Value::Real(-0.5))],
+        vec![
+            (vr::HOIST_RAMP_TIME, Value::Real(0.0)),
+            (vr::CAR_VELOCITY, Value::Real(-0.5)),
+        ],
     ];
     let probes: Vec<&[(u32, Value)]> = probes.iter().map(|p| p.as_slice()).collect();
     let errors = check_initial_unknowns::<HoistWinch>(&probes, 0.0);
@@ -35,7 +41,10 @@ fn every_initial_unknown_has_exactly_the_dependencies_of_the_physics() {
 
 #[test]
 fn both_xmls_give_every_initial_unknown_a_dependencies_list() {
-    let expected = VARIABLES.iter().filter(|v| is_initial_unknown(v, VARIABLES)).count();
+    let expected = VARIABLES
+        .iter()
+        .filter(|v| is_initial_unknown(v, VARIABLES))
+        .count();
     let guid = guid_of(&MODEL_INFO, VARIABLES);
     let md2 =
         parse_model_description(&model_description_xml(&MODEL_INFO, VARIABLES, &guid)).unwrap();
@@ -45,14 +54,15 @@ fn both_xmls_give_every_initial_unknown_a_dependencies_list() {
         assert!(u.dependencies.is_some(), "FMI 2.0: index {}", u.index);
     }
     let token = instantiation_token_of(&MODEL_INFO, VARIABLES);
-    let md3 = parse_fmi3_model_description(&fmi3_model_description_xml(
-        &MODEL_INFO,
-        VARIABLES,
-        &token,
-    ))
-    .unwrap();
+    let md3 =
+        parse_fmi3_model_description(&fmi3_model_description_xml(&MODEL_INFO, VARIABLES, &token))
+            .unwrap();
     assert_eq!(md3.model_structure.initial_unknowns.len(), expected);
     for u in &md3.model_structure.initial_unknowns {
-        assert!(u.dependencies.is_some(), "FMI 3.0: vr {}", u.value_reference);
+        assert!(
+            u.dependencies.is_some(),
+            "FMI 3.0: vr {}",
+            u.value_reference
+        );
     }
 }

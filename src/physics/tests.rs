@@ -625,9 +625,7 @@ fn me_run_events(p: Params, t_end: f64, h: f64) -> (Arrest, Vec<MeEvent>) {
                 "an event indicator is exactly 0 between events at t = {}: {z:?}",
                 a.t
             );
-            z.iter()
-                .zip(&z0)
-                .any(|(z, z0)| (*z0 > 0.0) != (*z > 0.0))
+            z.iter().zip(&z0).any(|(z, z0)| (*z0 > 0.0) != (*z > 0.0))
         };
         if crossed(&a) {
             // bisect on the step length: [lo, hi] with no crossing at lo, a crossing at hi
@@ -702,7 +700,10 @@ fn the_event_update_asks_for_a_restart_at_every_mode_switch_and_only_there() {
 fn no_event_indicator_sits_on_zero_while_the_car_is_held() {
     let a = run(Params::default(), 8.0);
     let m = a.mode();
-    assert!(matches!((m.car, m.roller), (Car::Stuck, Roller::Stuck)), "{m:?}");
+    assert!(
+        matches!((m.car, m.roller), (Car::Stuck, Roller::Stuck)),
+        "{m:?}"
+    );
     let z = a.me_event_indicators();
     assert!(z.iter().all(|&z| z != 0.0), "{z:?}");
     assert_eq!(z[EVENT_INDICATORS - 1], 1.0);

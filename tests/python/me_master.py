@@ -40,9 +40,15 @@ def run_me(
     stop_time: float = 10.0,
     tolerance: float = 1e-8,
     output_interval: float = 0.01,
+    restart_when: str = "flags",
 ) -> MeRun:
     """Run the extracted FMU (FMI 2.0 or 3.0, by its modelDescription) in Model Exchange from 0
-    to `stop_time` and return the final values of `names` (Float64/Real and Boolean)."""
+    to `stop_time` and return the final values of `names` (Float64/Real and Boolean).
+
+    `restart_when`: "flags", restart CVode when the FMU's flags say so (the standard);
+    "states-jumped", only when the continuous states read after the event differ from those
+    before it (what the flags said before issue 21: the control that shows the difference)."""
+    assert restart_when in ("flags", "states-jumped")
     from fmpy import instantiate_fmu
     from fmpy.sundials import CVodeSolver
 
@@ -89,9 +95,7 @@ def run_me(
                 (fmu.setInt32 if fmi3 else fmu.setInteger)([v.valueReference], [int(value)])
             else:
                 (fmu.setFloat64 if fmi3 else fmu.setReal)([v.valueReference], [float(value)])
-        fmu.exitInitializationMode()
-        if fmi3:  # FMI 3.0 leaves initialization in Event Mode; FMI 2.0 too (Model Exchange)
-            pass
+        fmu.exitInitializationMode()  # to Event Mode (Model Exchange, both standards)
         at_event[0] = True
         z0 = np.zeros(nz)
         get_z(np.ctypeslib.as_ctypes(z0), nz)
@@ -133,7 +137,13 @@ def run_me(
                 at_event[0] = True
                 fmu.enterEventMode()
                 get_z(np.ctypeslib.as_ctypes(z0), nz)
+                x_before = np.zeros(nx)
+                fmu.getContinuousStates(np.ctypeslib.as_ctypes(x_before), nx)
                 restart = update_discrete_states()
+                if restart_when == "states-jumped":
+                    x_after = np.zeros(nx)
+                    fmu.getContinuousStates(np.ctypeslib.as_ctypes(x_after), nx)
+                    restart = not np.array_equal(x_before, x_after)
                 get_z(np.ctypeslib.as_ctypes(z0), nz)
                 at_event[0] = False
                 fmu.enterContinuousTimeMode()
