@@ -40,9 +40,7 @@ import reliability  # noqa: E402
 import tramcar_reliability as rel  # noqa: E402
 from tramcar_runs import FAST_OUTPUTS, run_final, start_values_of  # noqa: E402
 
-REPO = HERE.parent
-DEFAULT_FMU = REPO / "target" / "fmu" / "TramcarBrake.fmu"
-FLOAT = "%.10g"
+from reliability import DEFAULT_FMU, FLOAT, REPO  # noqa: E402  (the same FMU and number format)
 ROPE = "rope"  # the discrete design variable of a [[ropes]] catalogue
 ROPE_KEYS = ("rope.axialStiffness", "rope.breakingForce", "rope.linearDensity")
 # limit name -> (the per-car quantity, "max" limit or "min" limit, unit, text of the quantity)

@@ -251,11 +251,7 @@ def write_rare_report(path: Path, args, config: rel.Config, est) -> None:
              f"CoV target {args.cov_target:g}, {est.seconds:.1f} s. Every number comes from TramcarBrake.fmu (one "
              "fmi2DoStep per run); the algorithms are OpenTURNS'.", "", "## Method and its assumptions", "",
              est.assumptions, "", "## Inputs", "", "| input | distribution |", "|---|---|"]
-    for name, dist in config.distributions.items():
-        lines.append(f"| `{name}` | {rel.describe(config.specs[name], dist)} |")
-    for name, value in config.parameters.items():
-        if name not in config.distributions:
-            lines.append(f"| `{name}` | fixed at {value:g} |")
+    lines += _inputs_table(config)
     lines += ["", f"## Failure probabilities ({pct} % normal-approximation intervals for is and subset)", "",
               "| failure mode | criterion | method | probability | CoV | interval | beta | runs | trusted? | note |",
               "|---|---|---|---|---|---|---|---|---|---|"]
@@ -279,6 +275,14 @@ def write_rare_report(path: Path, args, config: rel.Config, est) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
+def _inputs_table(config: rel.Config) -> list[str]:
+    """The rows of a report's inputs table: each scattered input's distribution, each fixed one's value."""
+    rows = [f"| `{name}` | {rel.describe(config.specs[name], dist)} |" for name, dist in config.distributions.items()]
+    rows += [f"| `{name}` | fixed at {value:g} |" for name, value in config.parameters.items()
+             if name not in config.distributions]
+    return rows
+
+
 def _fmt(x) -> str:
     return f"{x:.4g}" if isinstance(x, float) else str(x)
 
@@ -291,11 +295,7 @@ def write_report(path: Path, args, config: rel.Config, probs, flags, sens, t_run
              "from TramcarBrake.fmu (one fmi2DoStep per run).", "",
              f"Method: crude Monte Carlo (`--method mc`). {ASSUMPTIONS['mc']}", "", "## Inputs", "",
              "| input | distribution |", "|---|---|"]
-    for name, dist in config.distributions.items():
-        lines.append(f"| `{name}` | {rel.describe(config.specs[name], dist)} |")
-    for name, value in config.parameters.items():
-        if name not in config.distributions:
-            lines.append(f"| `{name}` | fixed at {value:g} |")
+    lines += _inputs_table(config)
     lines += ["", f"## Failure probabilities ({pct} % intervals, {config.ci_method})", "",
               "| failure mode | criterion | failures | probability | interval |", "|---|---|---|---|---|"]
     for r in probs.itertuples():
