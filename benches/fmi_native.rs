@@ -390,6 +390,49 @@ fn main() {
         median(&mut one) / 1e3
     );
 
+    // A step at rest (issue 20): the whole arrest and then 1e8, 1e12 or 1e300 s at rest in
+    // one call, without a stop time, against fmi2DoStep(0, 10) of the same run (the baseline).
+    // A binary without the closed-form rest (TRAMCAR_SO of an older build) needs seconds for
+    // 1e8 s and never returns from 1e12 s: the longer ones are skipped once 1e8 s took > 1 s.
+    let mut slow = false;
+    for h in [10.0, 1e8, 1e12, 1e300] {
+        let once = || {
+            inst.reset();
+            // SAFETY: a live instance of this library.
+            unsafe {
+                check((inst.fmu.setup)(inst.c, 0, 0.0, 0.0, 0, 0.0), "setup");
+                check((inst.fmu.enter_init)(inst.c), "enter");
+                check((inst.fmu.exit_init)(inst.c), "exit");
+            }
+            let t = Instant::now();
+            let s = inst.do_step(0.0, h);
+            let ns = t.elapsed().as_nanos() as f64;
+            check(s, "fmi2DoStep at rest");
+            ns
+        };
+        let label = format!("fmi2DoStep(0, {h:e}) no stop time");
+        if slow {
+            println!("{label:<36} skipped: 1e8 s took more than 1 s (no closed-form rest)");
+            continue;
+        }
+        let first = once();
+        let mut v = if first > 1e9 {
+            slow = true;
+            vec![first]
+        } else {
+            (0..501).map(|_| once()).collect()
+        };
+        let m = median(&mut v);
+        rows.push((format!("do_step_at_rest_{h:e}"), m, m));
+        println!(
+            "{label:<36} {m:>12.0} {:>12.0} {:>12.0} {:>12.1}   ({:.3} x fmi2DoStep(0, 10))",
+            percentile(&mut v, 0.1),
+            percentile(&mut v, 0.9),
+            m / 1e3,
+            m / one_call
+        );
+    }
+
     // per-arrest set-up costs
     let mut setup: Vec<f64> = (0..5001)
         .map(|_| {

@@ -11,6 +11,9 @@
 #   cargo fmt --all -- --check
 #   cargo clippy --workspace --all-targets -- -D warnings
 #   cargo test --workspace
+#   scripts/fuzz.sh 30  (the fuzz targets of fuzz/, built once with AddressSanitizer in
+#                    target/fuzz: the committed corpus and every past crash input replayed,
+#                    then each target fuzzed for 30 s; docs/fuzzing.md)
 #   cargo bench --workspace --no-run
 #   cargo run --release -p fmu -- --no-run --check-readme
 #                    (writes target/fmu/TramcarBrake.fmu; fails if README.md's variable table
@@ -40,9 +43,10 @@ if [[ -f "$ROOT/study/requirements.txt" ]]; then REQUIREMENTS+=("$ROOT/study/req
 step() { printf '\n==> %s\n' "$*"; }
 
 # ---- Prerequisites, all checked before anything runs: Debian packages libclang-dev (bindgen in
-# fmi-sys, a dev-dependency), libtbb12 (libcosim), valgrind, python3-venv and a C compiler (the
-# valgrind driver); rustfmt and clippy. As root they are installed (apt-get, rustup); otherwise
-# the script stops at once with the one command that installs them.
+# fmi-sys, a dev-dependency), libtbb12 (libcosim), valgrind, python3-venv, a C compiler (the
+# valgrind driver) and a C++ compiler (libFuzzer, the fuzz step); rustfmt and clippy. As root
+# they are installed (apt-get, rustup); otherwise the script stops at once with the one
+# command that installs them.
 prerequisites() {
     apt=() rust=()
     for pkg in libclang-dev libtbb12; do
@@ -50,6 +54,8 @@ prerequisites() {
     done
     command -v valgrind >/dev/null || apt+=(valgrind)
     command -v cc >/dev/null || apt+=(gcc libc6-dev)
+    # libfuzzer-sys compiles libFuzzer's C++ sources (the fuzz step below)
+    command -v c++ >/dev/null || apt+=(g++)
     "$PYTHON" -c 'import venv, ensurepip' >/dev/null 2>&1 || apt+=(python3-venv)
     cargo fmt --version >/dev/null 2>&1 || rust+=(rustfmt)
     cargo clippy --version >/dev/null 2>&1 || rust+=(clippy)
@@ -105,6 +111,8 @@ step "cargo clippy --workspace --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 step "cargo test --workspace"
 cargo test --workspace
+step "fuzz: scripts/fuzz.sh 30 (build fuzz/ with ASan in target/fuzz, replay the committed corpus and regressions, fuzz each target 30 s)"
+scripts/fuzz.sh 30
 step "cargo bench --no-run (the benches compile; timings are never asserted)"
 cargo bench --workspace --no-run
 step "cargo run --release -p fmu -- --no-run --check-readme"

@@ -325,12 +325,41 @@ impl Model for TramcarBrake {
         }
         let start_time = f64::from_le_bytes(bytes[..8].try_into().unwrap());
         let force_slope = f64::from_le_bytes(bytes[8..16].try_into().unwrap());
+        if !start_time.is_finite() {
+            return Err(ModelError(format!(
+                "model state field startTime = {start_time} is not a finite number"
+            )));
+        }
+        if !force_slope.is_finite() {
+            return Err(ModelError(format!(
+                "model state field der(externalForce) = {force_slope} is not a finite number"
+            )));
+        }
         let run = Arrest::from_bytes(&bytes[16..]).map_err(ModelError)?;
         Ok(TramcarBrake {
             run,
             start_time,
             force_slope,
         })
+    }
+
+    /// The run's clock is the instance's time less the start time (as `step` and
+    /// `me_set_time` set it), up to the round-off of that difference.
+    fn check_restored(&self, time: f64, start_time: f64) -> Result<(), ModelError> {
+        if self.start_time.to_bits() != start_time.to_bits() {
+            return Err(ModelError(format!(
+                "model state field startTime = {} s is not the instance's start time {start_time} s",
+                self.start_time
+            )));
+        }
+        let t = self.run.time();
+        let expected = time - start_time;
+        if (t - expected).abs() > 1e-12 * time.abs().max(start_time.abs()).max(1.0) {
+            return Err(ModelError(format!(
+                "model state field time = {t} s (since the start) is not the instance's time {time} s less the start time {start_time} s"
+            )));
+        }
+        Ok(())
     }
 }
 

@@ -339,20 +339,34 @@ impl<const N: usize> Segment<N> {
         event: None,
     };
 
-    /// State at `t` in \[t0, t1\]: the exact end points, the dense output in between (which
-    /// must have been built).
+    /// State at `t` in \[t0, t1\]: the exact end points, the dense output in between (built by
+    /// the run before it reads inside a segment). Never panics: a segment without its dense
+    /// output (which no run reads, and a restored state cannot have) gives the cubic Hermite
+    /// interpolant of its end points and end derivatives; a NaN `t` gives the start.
     pub fn state_at(&self, t: f64) -> [f64; N] {
-        if t <= self.t0 {
+        if t <= self.t0 || t.is_nan() {
             self.y0
         } else if t >= self.t1 {
             self.y1
-        } else {
-            assert!(
-                self.has_dense,
-                "dense output of a segment read before it was built"
-            );
+        } else if self.has_dense {
             let mut y = [0.0; N];
             self.dense.eval(t, &mut y);
+            y
+        } else {
+            let h = self.t1 - self.t0;
+            let s = (t - self.t0) / h;
+            let (h00, h10) = (
+                (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s),
+                s * (1.0 - s) * (1.0 - s),
+            );
+            let (h01, h11) = (s * s * (3.0 - 2.0 * s), s * s * (s - 1.0));
+            let mut y = [0.0; N];
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = h00 * self.y0[i]
+                    + h10 * h * self.f0[i]
+                    + h01 * self.y1[i]
+                    + h11 * h * self.f1[i];
+            }
             y
         }
     }
@@ -698,13 +712,14 @@ impl<const N: usize> Integrator<N> {
     }
 
     /// Build the dense output of `seg`, which must be the last segment this integrator made
-    /// (its stage derivatives are kept until the next step or restart).
+    /// (its stage derivatives are kept until the next step or restart). For any other segment
+    /// (a caller's bug) it leaves `seg` without one (`has_dense` false; `Segment::state_at`
+    /// then interpolates its end points) instead of panicking.
     pub fn dense_output<S: System<N>>(&mut self, sys: &S, seg: &mut Segment<N>) {
         let sc = &mut self.scratch;
-        assert!(
-            sc.k_h > 0.0 && sc.k_t0 == seg.t0,
-            "dense output asked for a segment that is not the last step"
-        );
+        if !(sc.k_h > 0.0 && sc.k_t0 == seg.t0) {
+            return;
+        }
         let (t, h, y) = (seg.t0, sc.k_h, seg.y0);
         let d = S::DYNAMIC;
         let mut yt = y;
@@ -985,8 +1000,10 @@ mod tests {
         }
     }
 
+    /// The dense output of an older step is refused without a panic (it is not built), and
+    /// such a segment still reads: its end points exactly, the cubic Hermite interpolant in
+    /// between (close to the solution, NaN-free).
     #[test]
-    #[should_panic(expected = "not the last step")]
     fn the_dense_output_of_an_older_step_is_refused() {
         let mut it = Integrator::new(&Free, 0.0, [1.0, 0.0, 0.0], 1e-10, [1e-12; 3], 1.0);
         let mut old = Segment::EMPTY;
@@ -994,6 +1011,13 @@ mod tests {
         it.next_segment(&Free, &mut old).unwrap();
         it.next_segment(&Free, &mut seg).unwrap();
         it.dense_output(&Free, &mut old);
+        assert!(!old.has_dense);
+        assert_eq!(old.state_at(old.t0), old.y0);
+        assert_eq!(old.state_at(old.t1), old.y1);
+        assert_eq!(old.state_at(f64::NAN), old.y0);
+        let tm = 0.5 * (old.t0 + old.t1);
+        let y = old.state_at(tm);
+        assert!((y[0] - tm.cos()).abs() < 1e-6, "{y:?}");
     }
 
     #[test]

@@ -56,11 +56,19 @@ pub unsafe fn c_str<'a>(p: *const c_char) -> Option<Cow<'a, str>> {
     Some(unsafe { CStr::from_ptr(p) }.to_string_lossy())
 }
 
-/// Is `n` elements of `T` a size a slice can have? (A larger count is garbage from the master
-/// and must not reach `from_raw_parts`.)
+/// The largest count of elements any array argument of this layer's FMUs can need (value
+/// references may repeat, so this is not the number of variables but a bound far above any
+/// real call: a serialized state of a few kB, a few hundred variables). A larger count is
+/// garbage from the master: it is refused (the array counts as missing, and the instance's
+/// message says so) before a slice is made of it.
+pub const MAX_ELEMENTS: usize = 1 << 20;
+
+/// Is `n` elements of `T` a size a slice can have and a call can need? (A larger count is
+/// garbage from the master and must not reach `from_raw_parts`.)
 fn plausible<T>(n: usize) -> bool {
-    n.checked_mul(std::mem::size_of::<T>().max(1))
-        .is_some_and(|bytes| bytes <= isize::MAX as usize)
+    n <= MAX_ELEMENTS
+        && n.checked_mul(std::mem::size_of::<T>().max(1))
+            .is_some_and(|bytes| bytes <= isize::MAX as usize)
 }
 
 /// An input array of `n` elements; `None` if `p` is NULL while `n > 0` (or `n` is absurd).
@@ -136,21 +144,24 @@ pub unsafe fn with<M: Model, S: Standard>(
     // SAFETY: a live component of this library for this model (caller); shared access only,
     // the instance itself is behind the mutex.
     let component = unsafe { &*c.cast::<Component<M, S>>() };
-    // A panic is caught inside the lock, so the mutex is never poisoned by one; if it were,
-    // the instance is fatal anyway and its state is still readable.
-    let mut instance = component
-        .instance
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner());
-    let status = match catch_unwind(AssertUnwindSafe(|| f(&mut instance))) {
-        Ok(status) => status,
-        Err(payload) => {
-            let message = panic_message(payload.as_ref());
-            catch_unwind(AssertUnwindSafe(|| instance.fatal(function, &message)))
-                .unwrap_or(Status::Fatal)
+    // Everything from taking the lock on runs under the guard. A panic is caught inside the
+    // lock, so the mutex is never poisoned by one; if it were, the instance is fatal anyway
+    // and its state is still readable.
+    catch_unwind(AssertUnwindSafe(|| {
+        let mut instance = component
+            .instance
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        match catch_unwind(AssertUnwindSafe(|| f(&mut instance))) {
+            Ok(status) => status,
+            Err(payload) => {
+                let message = panic_message(payload.as_ref());
+                catch_unwind(AssertUnwindSafe(|| instance.fatal(function, &message)))
+                    .unwrap_or(Status::Fatal)
+            }
         }
-    };
-    status
+    }))
+    .unwrap_or(Status::Fatal)
 }
 
 /// `FreeInstance`: drops the component (NULL is ignored).

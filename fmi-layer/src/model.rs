@@ -210,4 +210,12 @@ pub trait Model: Clone + Send + 'static {
     fn serialize(&self, out: &mut Vec<u8>);
     /// Inverse of `serialize`; refuses malformed bytes.
     fn deserialize(bytes: &[u8]) -> Result<Self, ModelError>;
+    /// Whether a deserialized model fits the FMU state around it: `time` is the instance's
+    /// time (Co-Simulation: the last communication point; Model Exchange: the model's time)
+    /// and `start_time` the experiment's. A model that keeps its own clock refuses a state
+    /// whose clock disagrees (no run could produce it). Default: nothing to check.
+    fn check_restored(&self, time: f64, start_time: f64) -> Result<(), ModelError> {
+        let _ = (time, start_time);
+        Ok(())
+    }
 }

@@ -31,6 +31,7 @@
 use crate::interface::Interface;
 use crate::model::{Model, Value, Values};
 use crate::snapshot::{InputDerivative, MachineState, Pending, Snapshot};
+use crate::variables;
 use model_description::{Causality, VarType, Variability};
 
 /// 4: the TramcarBrake integrator state holds a DOP853 segment (7 dense-output rows, end derivatives).
@@ -230,10 +231,28 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
             "malformed: time {time}, start time {start_time}, event time {event_time}"
         ));
     }
-    if tolerance.is_some_and(|t| !(t.is_finite() && t > 0.0))
-        || stop_time.is_some_and(|t| !t.is_finite())
-    {
-        return Err("malformed: tolerance or stop time".into());
+    if tolerance.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
+        return Err(format!(
+            "malformed: tolerance {tolerance:?} is not a finite number > 0"
+        ));
+    }
+    if stop_time.is_some_and(|t| !(t.is_finite() && t >= start_time)) {
+        return Err(format!(
+            "malformed: stop time {stop_time:?} is not a finite number >= the start time {start_time}"
+        ));
+    }
+    // The order a run keeps: start time <= last event instant <= time (Model Exchange may set
+    // the time back by round-off, see `time_to`).
+    let slack = |t: f64| 1e-9 * (1.0 + t.abs());
+    if event_time < start_time - slack(start_time) {
+        return Err(format!(
+            "malformed: event time {event_time} is before the start time {start_time}"
+        ));
+    }
+    if time < event_time - slack(event_time) || time < start_time - slack(start_time) {
+        return Err(format!(
+            "malformed: time {time} is before the last event instant {event_time} or the start time {start_time}"
+        ));
     }
     let n = r.u32("number of variables")? as usize;
     if n != M::VARIABLES.len() {
@@ -246,12 +265,39 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
     for def in M::VARIABLES {
         let tag = r.u8("type tag")?;
         let bits = r.u64("value")?;
+        let settable = matches!(def.causality, Causality::Parameter | Causality::Input);
         let v = match (def.ty, tag) {
-            (VarType::Real, TAG_REAL) => Value::Real(f64::from_bits(bits)),
-            (VarType::Integer, TAG_INTEGER) => Value::Integer(
-                i32::try_from(bits as i64)
-                    .map_err(|_| format!("malformed: Integer {} out of range", def.name))?,
-            ),
+            // every Real a run holds is finite; what a master sets is in its range
+            (VarType::Real, TAG_REAL) if settable => {
+                variables::check_real(def, f64::from_bits(bits))
+                    .map_err(|e| format!("malformed: {e}"))?
+            }
+            // (a calculated parameter may be +inf by its definition, e.g. a distance that is
+            // never reached)
+            (VarType::Real, TAG_REAL)
+                if f64::from_bits(bits).is_finite()
+                    || (def.causality == Causality::CalculatedParameter
+                        && f64::from_bits(bits) == f64::INFINITY) =>
+            {
+                Value::Real(f64::from_bits(bits))
+            }
+            (VarType::Real, TAG_REAL) => {
+                return Err(format!(
+                    "malformed: {} (vr {}) = {} is not a finite number",
+                    def.name,
+                    def.vr,
+                    f64::from_bits(bits)
+                ))
+            }
+            (VarType::Integer, TAG_INTEGER) => {
+                let i = i32::try_from(bits as i64)
+                    .map_err(|_| format!("malformed: Integer {} out of range", def.name))?;
+                if settable {
+                    variables::check_integer(def, i).map_err(|e| format!("malformed: {e}"))?
+                } else {
+                    Value::Integer(i)
+                }
+            }
             (VarType::Boolean, TAG_BOOLEAN) if bits <= 1 => Value::Boolean(bits == 1),
             _ => {
                 return Err(format!(
@@ -267,7 +313,11 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
         let mlen = r.u64("model length")?;
         let mlen = usize::try_from(mlen).map_err(|_| "malformed: model length".to_string())?;
         let bytes = r.take(mlen, "model data")?;
-        Some(M::deserialize(bytes).map_err(|e| format!("model data refused: {e}"))?)
+        let model = M::deserialize(bytes).map_err(|e| format!("model data refused: {e}"))?;
+        model
+            .check_restored(time, start_time)
+            .map_err(|e| format!("model data refused: {e}"))?;
+        Some(model)
     } else {
         None
     };

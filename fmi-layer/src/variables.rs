@@ -143,3 +143,22 @@ pub fn list<T: std::fmt::Debug>(xs: &[T]) -> String {
         format!("{:?} and {} more", &xs[..MAX], xs.len() - MAX)
     }
 }
+
+/// The first Real of `values` that is not a finite number, as a message naming it: a value
+/// the model could not compute finitely is never returned with status OK (the step, or the
+/// get that would read it, is refused instead).
+/// Only what a step or an evaluation computes is checked (outputs and locals); a calculated
+/// parameter is fixed at initialization and may be infinite by its definition.
+pub fn non_finite(table: &[VarDef], values: &crate::model::Values) -> Option<String> {
+    table.iter().zip(&values.0).find_map(|(def, v)| match *v {
+        Value::Real(x)
+            if !x.is_finite() && matches!(def.causality, Causality::Output | Causality::Local) =>
+        {
+            Some(format!(
+            "{} (vr {}) = {x} is not a finite number: the model cannot compute it in this state",
+                def.name, def.vr
+            ))
+        }
+        _ => None,
+    })
+}

@@ -17,7 +17,7 @@ use super::params::{ParamError, Params};
 use super::peaks::{segment_peaks, Peak};
 use super::rocking::{rocking_segment, Rocking};
 use super::state::*;
-use crate::solver::{Integrator, Segment, SolverError, Stats};
+use crate::solver::{Integrator, Segment, SolverError, Stats, System};
 use std::cell::Cell;
 
 /// Why a simulation stopped.
@@ -39,7 +39,20 @@ pub enum SimError {
     BadInput {
         value: f64,
     },
+    /// One call would take more than [`MAX_SEGMENTS_PER_CALL`] pieces of solution (steps or
+    /// closed-form segments): refused instead of running for minutes (the run is unchanged).
+    TooMuchWork {
+        t: f64,
+        target: f64,
+        segments: u64,
+    },
 }
+
+/// The most pieces of solution (integrator steps or closed-form segments) one `advance_to`
+/// may take: a few tenths of a second of work at most. The whole default arrest takes 440 at
+/// the tightest tolerance (test `real_runs_need_far_fewer_pieces_than_the_bound_of_one_call`);
+/// at rest none are taken (the state is constant, see [`Arrest::at_rest`]).
+pub const MAX_SEGMENTS_PER_CALL: u64 = 20_000;
 
 impl std::fmt::Display for SimError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -56,6 +69,10 @@ impl std::fmt::Display for SimError {
             SimError::BadInput { value } => {
                 write!(f, "external force {value} N is not a finite number")
             }
+            SimError::TooMuchWork { t, target, segments } => write!(
+                f,
+                "advancing from t = {t} s to {target} s needs more than {segments} integrator steps in one call (the car is moving or the force ramps all the way): refused, the run is unchanged; take shorter steps"
+            ),
         }
     }
 }
@@ -404,12 +421,46 @@ impl Arrest {
         )
     }
 
+    /// At rest: every derivative is exactly zero and nothing depends on time (no force ramp),
+    /// so the state is constant and no event function changes until the input does. The
+    /// integrator would take steps of its longest size (10 s) through it, each exact; the run
+    /// jumps instead (`advance_inner`), so that a step at rest costs O(1) whatever its length.
+    pub(super) fn at_rest(&self) -> bool {
+        if self.pending || self.input.slope != 0.0 {
+            return false;
+        }
+        let mut f = [0.0; NS];
+        self.frozen().rhs(self.integ.t, &self.integ.y, &mut f);
+        f.iter().all(|&x| x == 0.0)
+    }
+
+    /// Jump the resting integrator to `t`, with the step size it would have after stepping
+    /// there (it grows sixfold per exact step up to the longest step; a later restart bounds it).
+    fn rest_until(&mut self, t: f64) {
+        let it = &mut self.integ;
+        let (mut now, mut h) = (it.t, it.h);
+        // at most ~ log6(h_max / h) rounds: h > 0 and h_max >= h / 6 are checked on restore
+        for _ in 0..2000 {
+            let step = h.min(it.h_max);
+            h = step * 6.0;
+            now += step;
+            if now >= t || step >= it.h_max {
+                break;
+            }
+        }
+        it.h = h;
+        it.t = t;
+        it.forget();
+        self.q_end = None;
+    }
+
     fn advance_inner(
         &mut self,
         t: f64,
         stop_at_milestones: bool,
         event: &mut dyn FnMut(std::fmt::Arguments<'_>),
     ) -> Result<Option<f64>, SimError> {
+        let mut segments = 0u64;
         loop {
             if self.pending {
                 let seg = &self.seg;
@@ -443,6 +494,18 @@ impl Arrest {
             } else {
                 if self.integ.t >= t {
                     break;
+                }
+                if self.at_rest() {
+                    self.rest_until(t);
+                    break;
+                }
+                segments += 1;
+                if segments > MAX_SEGMENTS_PER_CALL {
+                    return Err(SimError::TooMuchWork {
+                        t: self.t,
+                        target: t,
+                        segments: MAX_SEGMENTS_PER_CALL,
+                    });
                 }
                 let sys = stepping!(self);
                 self.rocking = if self.closed_form {

@@ -1,10 +1,30 @@
 //! A tiny little-endian byte codec for plain-data snapshots.
 
-pub struct Writer<'a>(pub &'a mut Vec<u8>);
+/// Appends to a byte buffer; optionally records where each 8-byte number starts (for the
+/// tests and seeds that corrupt one field at a time, `Arrest::numeric_fields`).
+pub struct Writer<'a> {
+    out: &'a mut Vec<u8>,
+    fields: Option<&'a mut Vec<usize>>,
+}
 
-impl Writer<'_> {
+impl<'a> Writer<'a> {
+    pub fn new(out: &'a mut Vec<u8>) -> Self {
+        Writer { out, fields: None }
+    }
+    pub fn recording(out: &'a mut Vec<u8>, fields: &'a mut Vec<usize>) -> Self {
+        Writer {
+            out,
+            fields: Some(fields),
+        }
+    }
+    fn mark(&mut self) {
+        if let Some(f) = self.fields.as_mut() {
+            f.push(self.out.len());
+        }
+    }
     pub fn f64(&mut self, x: f64) {
-        self.0.extend_from_slice(&x.to_le_bytes());
+        self.mark();
+        self.out.extend_from_slice(&x.to_le_bytes());
     }
     pub fn f64s(&mut self, xs: &[f64]) {
         for &x in xs {
@@ -12,10 +32,11 @@ impl Writer<'_> {
         }
     }
     pub fn u64(&mut self, x: u64) {
-        self.0.extend_from_slice(&x.to_le_bytes());
+        self.mark();
+        self.out.extend_from_slice(&x.to_le_bytes());
     }
     pub fn u8(&mut self, x: u8) {
-        self.0.push(x);
+        self.out.push(x);
     }
 }
 
@@ -29,7 +50,7 @@ impl<'a> Reader<'a> {
         Reader { bytes, pos: 0 }
     }
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        if self.pos + n > self.bytes.len() {
+        if n > self.bytes.len() - self.pos {
             return Err(format!(
                 "snapshot truncated: need {} bytes at offset {}, have {}",
                 n,
@@ -42,7 +63,9 @@ impl<'a> Reader<'a> {
         Ok(s)
     }
     pub fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+        let mut b = [0u8; 8];
+        b.copy_from_slice(self.take(8)?);
+        Ok(f64::from_le_bytes(b))
     }
     pub fn f64s<const N: usize>(&mut self) -> Result<[f64; N], String> {
         let mut out = [0.0; N];
@@ -52,7 +75,9 @@ impl<'a> Reader<'a> {
         Ok(out)
     }
     pub fn u64(&mut self) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+        let mut b = [0u8; 8];
+        b.copy_from_slice(self.take(8)?);
+        Ok(u64::from_le_bytes(b))
     }
     pub fn u8(&mut self) -> Result<u8, String> {
         Ok(self.take(1)?[0])

@@ -83,11 +83,13 @@ pub struct Mode {
     pub faded: bool,
 }
 
-const MAX_BURST: u32 = 200;
+/// The most events at (nearly) one instant before the run reports chattering.
+pub(super) const MAX_BURST: u32 = 200;
 
 impl Arrest {
     pub(super) fn count_event(&mut self, t: f64) -> Result<(), SimError> {
-        self.rec.total_events += 1;
+        // bounded on restore (a run cannot come near u64::MAX); saturating all the same
+        self.rec.total_events = self.rec.total_events.saturating_add(1);
         if t - self.rec.last_event_time <= 1e-10 * t.abs().max(1.0) {
             self.rec.burst += 1;
             if self.rec.burst > MAX_BURST {

@@ -6,17 +6,29 @@ use super::arrest::{Arrest, Input, Records};
 use super::codec::{Reader, Writer};
 use super::equations::frozen;
 use super::events::active_events;
-use super::modes::{Car, Dir, Mode, Phase, Roller, Rope};
+use super::modes::{Car, Dir, Mode, Phase, Roller, Rope, MAX_BURST};
 use super::params::{ParamSlot, ParamValue, Params};
 use super::peaks::segment_peaks;
 use super::rocking::Rocking;
+use super::state::NS;
 use crate::solver::Stats;
 
 impl Arrest {
     /// Serialize the complete state (plain data, little-endian).
     pub fn to_bytes(&self, out: &mut Vec<u8>) {
-        let mut w = Writer(out);
-        write_params(&mut w, &self.params);
+        self.write(&mut Writer::new(out));
+    }
+
+    /// Where each 8-byte number (f64 or counter) of [`Arrest::to_bytes`]' output starts: for
+    /// the tests and fuzz seeds that set one field at a time to a hostile value.
+    pub fn numeric_fields(&self) -> Vec<usize> {
+        let (mut out, mut fields) = (Vec::new(), Vec::new());
+        self.write(&mut Writer::recording(&mut out, &mut fields));
+        fields
+    }
+
+    fn write(&self, w: &mut Writer) {
+        write_params(w, &self.params);
         w.u8(mode_code(&self.mode));
         w.u8(rope_code(self.mode.rope));
         let it = &self.integ;
@@ -76,24 +88,49 @@ impl Arrest {
         w.u64(r.total_events);
     }
 
-    /// Inverse of [`Arrest::to_bytes`]; refuses truncated or inconsistent bytes.
+    /// Inverse of [`Arrest::to_bytes`]; refuses truncated bytes and every state no run could
+    /// produce (see [`check_restored`]), with a message that names the field.
     pub fn from_bytes(bytes: &[u8]) -> Result<Arrest, String> {
         let mut r = Reader::new(bytes);
         let params = read_params(&mut r)?;
         let mode_c = r.u8()?;
         let rope_c = r.u8()?;
         let mode = mode_from_codes(mode_c, rope_c).ok_or("snapshot has an unknown mode code")?;
-        // Rebuild the derived constants through the constructor (validates the parameters).
-        let mut run = Arrest::new(params, Arrest::DEFAULT_TOLERANCE).map_err(|e| e.to_string())?;
+        let t = r.f64()?;
+        let y: [f64; NS] = r.f64s()?;
+        let k1: [f64; NS] = r.f64s()?;
+        let h = r.f64()?;
+        let rtol = r.f64()?;
+        // The integrator's tolerances are those the constructor derives from the parameters
+        // and the relative tolerance (clamped to [1e-14, 1e-2]); the derived constants are
+        // rebuilt through it (it validates the parameters).
+        if !((1e-14..=1e-2).contains(&rtol)) {
+            return Err(format!(
+                "snapshot field integrator.rtol = {rtol} is outside [1e-14, 1e-2]"
+            ));
+        }
+        let mut run = Arrest::new(params, rtol).map_err(|e| e.to_string())?;
         run.mode = mode;
+        let atol: [f64; NS] = r.f64s()?;
+        let h_max = r.f64()?;
+        for (i, (&a, &b)) in atol.iter().zip(&run.integ.atol).enumerate() {
+            if a.to_bits() != b.to_bits() {
+                return Err(format!(
+                    "snapshot field integrator.atol[{i}] = {a} is not the {b} the parameters and rtol give"
+                ));
+            }
+        }
+        if h_max.to_bits() != run.integ.h_max.to_bits() {
+            return Err(format!(
+                "snapshot field integrator.h_max = {h_max} s is not the integrator's {} s",
+                run.integ.h_max
+            ));
+        }
         let it = &mut run.integ;
-        it.t = r.f64()?;
-        it.y = r.f64s()?;
-        it.k1 = r.f64s()?;
-        it.h = r.f64()?;
-        it.rtol = r.f64()?;
-        it.atol = r.f64s()?;
-        it.h_max = r.f64()?;
+        it.t = t;
+        it.y = y;
+        it.k1 = k1;
+        it.h = h;
         it.stats = Stats {
             rhs_evaluations: r.u64()?,
             accepted_steps: r.u64()?,
@@ -127,7 +164,7 @@ impl Arrest {
                     None
                 } else {
                     let (_, n) = active_events(&mode, &params);
-                    if ev as usize >= n {
+                    if ev >= n as u64 {
                         return Err("snapshot names an event the mode does not have".into());
                     }
                     Some(ev as usize)
@@ -144,6 +181,12 @@ impl Arrest {
             since,
         };
         let rv: [f64; 10] = r.f64s()?;
+        let burst = r.u64()?;
+        if burst > u64::from(MAX_BURST) {
+            return Err(format!(
+                "snapshot field records.burst = {burst} is above the chattering guard's {MAX_BURST}"
+            ));
+        }
         run.rec = Records {
             peak_rope_force: rv[0],
             peak_deceleration: rv[1],
@@ -155,16 +198,21 @@ impl Arrest {
             impact_loss: rv[7],
             event_losses: rv[8],
             last_event_time: rv[9],
-            burst: u32::try_from(r.u64()?).map_err(|e| e.to_string())?,
+            burst: burst as u32,
             total_events: r.u64()?,
         };
         r.finish()?;
+        check_restored(&run)?;
         if tag == 2 {
-            let flow = Rocking::new(&frozen!(run), run.seg.t0, &run.seg.y0);
-            if flow.is_none() {
-                return Err("snapshot has a closed-form segment its mode does not allow".into());
+            let flow = Rocking::new(&frozen!(run), run.seg.t0, &run.seg.y0)
+                .ok_or("snapshot has a closed-form segment its mode does not allow")?;
+            // the segment's end is where the flow puts it (as `rocking_segment` made it)
+            if flow.state(run.seg.t1) != run.seg.y1 {
+                return Err(
+                    "snapshot field segment.y1 is not the end of its closed-form flow".into(),
+                );
             }
-            run.rocking = flow;
+            run.rocking = Some(flow);
         }
         if run.pending {
             run.peaks = segment_peaks(
@@ -177,8 +225,197 @@ impl Arrest {
             )
             .0;
         }
+        // what the outputs are computed from must give finite numbers
+        let o = run.outputs();
+        let e = run.energy();
+        let report = [
+            ("peakRopeForce", o.peak_rope_force),
+            ("peakDeceleration", o.peak_deceleration),
+            ("brakingDistance", o.braking_distance),
+            ("position", o.position),
+            ("velocity", o.velocity),
+            ("energy", e.input()),
+            ("energy residual", e.residual()),
+        ];
+        if let Some((name, x)) = report.iter().find(|(_, x)| !x.is_finite()) {
+            return Err(format!(
+                "snapshot gives a non-finite {name} ({x}): no run can be in this state"
+            ));
+        }
+        // (a peak not tracked in the mode is -inf)
+        if let Some(p) = run
+            .peaks
+            .iter()
+            .find(|p| p.max.is_nan() || p.max == f64::INFINITY)
+        {
+            return Err(format!(
+                "snapshot gives a peak {} over its pending segment: no run can be in this state",
+                p.max
+            ));
+        }
         Ok(run)
     }
+}
+
+/// The largest magnitude a state, derivative, record or dense-output number of a real run
+/// can have (metres, m/s, kelvin, joules, newtons and their rates; a run of the allowed
+/// parameters stays many orders below): a larger one is refused, so that no product or square
+/// of restored numbers overflows to infinity.
+pub const MAX_MAGNITUDE: f64 = 1e15;
+
+/// The invariants every run keeps between two calls, checked on a restored run (its fields
+/// set from the bytes): every number finite (and within [`MAX_MAGNITUDE`] where it is not a
+/// time), times ordered, step sizes in their range, counters bounded, the records consistent
+/// with the phase, a pending segment well formed around the current time.
+fn check_restored(run: &Arrest) -> Result<(), String> {
+    let it = &run.integ;
+    let finite = |name: &str, x: f64| -> Result<(), String> {
+        if x.is_finite() {
+            Ok(())
+        } else {
+            Err(format!(
+                "snapshot field {name} = {x} is not a finite number"
+            ))
+        }
+    };
+    let bounded = |name: &str, x: f64| -> Result<(), String> {
+        if x.is_finite() && x.abs() <= MAX_MAGNITUDE {
+            Ok(())
+        } else {
+            Err(format!(
+                "snapshot field {name} = {x} is not a finite number of magnitude <= {MAX_MAGNITUDE:e}"
+            ))
+        }
+    };
+    let all = |name: &str, xs: &[f64]| -> Result<(), String> {
+        for (i, &x) in xs.iter().enumerate() {
+            bounded(&format!("{name}[{i}]"), x)?;
+        }
+        Ok(())
+    };
+    finite("integrator.t", it.t)?;
+    finite("time", run.t)?;
+    all("integrator.y", &it.y)?;
+    all("integrator.k1", &it.k1)?;
+    // a proposed step: > 0, at most six times the longest step (the growth of one step)
+    if !(it.h > 0.0 && it.h <= 6.0 * it.h_max) {
+        return Err(format!(
+            "snapshot field integrator.h = {} s is not in (0, {}] s",
+            it.h,
+            6.0 * it.h_max
+        ));
+    }
+    const MAX_COUNT: u64 = 1 << 60;
+    for (name, n) in [
+        ("integrator.stats.rhs_evaluations", it.stats.rhs_evaluations),
+        ("integrator.stats.accepted_steps", it.stats.accepted_steps),
+        ("integrator.stats.rejected_steps", it.stats.rejected_steps),
+        ("integrator.stats.events", it.stats.events),
+        (
+            "integrator.stats.closed_form_segments",
+            it.stats.closed_form_segments,
+        ),
+        ("records.total_events", run.rec.total_events),
+    ] {
+        if n > MAX_COUNT {
+            return Err(format!(
+                "snapshot field {name} = {n} is above {MAX_COUNT} (no run counts that far)"
+            ));
+        }
+    }
+    finite("input.value", run.input.value)?;
+    finite("input.slope", run.input.slope)?;
+    finite("input.since", run.input.since)?;
+    if run.input.slope != 0.0 && run.input.since > run.t {
+        return Err(format!(
+            "snapshot field input.since = {} s is after the time {} s (a ramp starts when it is set)",
+            run.input.since, run.t
+        ));
+    }
+    if run.pending {
+        let seg = &run.seg;
+        finite("segment.t0", seg.t0)?;
+        finite("segment.t1", seg.t1)?;
+        // between calls the time lies inside the pending piece, whose end the integrator is at
+        if !(seg.t0 <= run.t && run.t < seg.t1) {
+            return Err(format!(
+                "snapshot fields segment.t0 = {} s, segment.t1 = {} s: the time {} s is not inside the pending segment",
+                seg.t0, seg.t1, run.t
+            ));
+        }
+        if it.t != seg.t1 || it.y != seg.y1 {
+            return Err("snapshot fields integrator.t / integrator.y are not the end of the pending segment".into());
+        }
+        all("segment.y0", &seg.y0)?;
+        all("segment.y1", &seg.y1)?;
+        all("segment.f0", &seg.f0)?;
+        all("segment.f1", &seg.f1)?;
+        if seg.has_dense {
+            let d = &seg.dense;
+            if d.t0 != seg.t0 || d.y0 != seg.y0 {
+                return Err("snapshot fields segment.dense.t0 / segment.dense.y0 are not the segment's start".into());
+            }
+            if !(d.h > 0.0 && d.h <= it.h_max && seg.t1 <= d.t0 + d.h) {
+                return Err(format!(
+                    "snapshot field segment.dense.h = {} s does not span the segment (t1 - t0 = {} s, longest step {} s)",
+                    d.h,
+                    seg.t1 - seg.t0,
+                    it.h_max
+                ));
+            }
+            for (k, row) in d.r.iter().enumerate() {
+                all(&format!("segment.dense.r[{k}]"), row)?;
+            }
+        }
+    } else if it.t != run.t {
+        return Err(format!(
+            "snapshot fields integrator.t = {} s and time = {} s differ without a pending segment",
+            it.t, run.t
+        ));
+    }
+    let rec = &run.rec;
+    for (name, x) in [
+        ("records.peak_rope_force", rec.peak_rope_force),
+        ("records.peak_deceleration", rec.peak_deceleration),
+        ("records.max_position", rec.max_position),
+        ("records.impact_position", rec.impact_position),
+        ("records.arrest_time", rec.arrest_time),
+        ("records.impact_loss", rec.impact_loss),
+        ("records.event_losses", rec.event_losses),
+    ] {
+        bounded(name, x)?;
+    }
+    if rec.peak_rope_force < 0.0 || rec.arrest_time < 0.0 {
+        return Err(format!(
+            "snapshot fields records.peak_rope_force = {} N / records.arrest_time = {} s: negative",
+            rec.peak_rope_force, rec.arrest_time
+        ));
+    }
+    if !(rec.last_event_time.is_finite() || rec.last_event_time == f64::NEG_INFINITY) {
+        return Err(format!(
+            "snapshot field records.last_event_time = {} is neither finite nor -inf (no event yet)",
+            rec.last_event_time
+        ));
+    }
+    // the impact's records exist exactly from the impact on
+    match run.mode.phase {
+        Phase::Approach => {
+            if !(rec.impact_time.is_nan() && rec.impact_velocity.is_nan()) {
+                return Err("snapshot fields records.impact_time / records.impact_velocity: set before the impact (phase approach)".into());
+            }
+        }
+        Phase::Braking => {
+            finite("records.impact_time", rec.impact_time)?;
+            bounded("records.impact_velocity", rec.impact_velocity)?;
+            if rec.impact_time < 0.0 {
+                return Err(format!(
+                    "snapshot field records.impact_time = {} s is before the run's start",
+                    rec.impact_time
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The parameters, from the one list of [`Params`]: the real ones in declaration order, then the
@@ -271,8 +508,112 @@ fn mode_from_codes(c: u8, rope: u8) -> Option<Mode> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::Params;
+    use super::super::arrest::MAX_SEGMENTS_PER_CALL;
+    use super::super::state::STRETCH;
+    use super::super::{Params, SimError};
     use super::*;
+
+    fn refused(run: &Arrest, field: &str) {
+        let mut bytes = vec![];
+        run.to_bytes(&mut bytes);
+        match Arrest::from_bytes(&bytes) {
+            Ok(_) => panic!("a state with a bad {field} was accepted"),
+            Err(e) => assert!(e.contains(field), "{field}: {e}"),
+        }
+    }
+
+    /// The states the fuzzer found (issue 20), refused with the field named: a tiny longest
+    /// step (3.6e-14 s: ~3e12 steps for 0.1 s), a pending closed-form segment ending at NaN
+    /// (it tripped an assert), an event counter at the end of u64, an absurd number in the
+    /// stored segment (it gave peakRopeForce = +inf with status OK).
+    #[test]
+    fn states_no_run_could_produce_are_refused_naming_the_field() {
+        let mut a = Arrest::new(Params::default(), Arrest::DEFAULT_TOLERANCE).unwrap();
+        a.advance_to(1.5, &mut |_| {}).unwrap();
+        assert!(a.pending && a.rocking.is_some());
+        let mut b = a.clone();
+        b.integ.h_max = 3.6e-14;
+        refused(&b, "integrator.h_max");
+        let mut b = a.clone();
+        b.seg.t1 = f64::NAN;
+        refused(&b, "segment.t1");
+        let mut b = a.clone();
+        b.rec.total_events = u64::MAX - 1;
+        refused(&b, "records.total_events");
+        let mut b = a.clone();
+        b.seg.y0[STRETCH] = 4.8e305;
+        refused(&b, "segment.y0");
+        let mut b = a.clone();
+        b.integ.h = 0.0;
+        refused(&b, "integrator.h");
+        let mut b = a.clone();
+        b.t = b.seg.t1 + 1.0;
+        refused(&b, "segment.t0");
+        let mut b = a.clone();
+        b.rec.impact_time = f64::NAN;
+        refused(&b, "records.impact_time");
+        // and the unmodified state is accepted
+        let mut bytes = vec![];
+        a.to_bytes(&mut bytes);
+        assert!(Arrest::from_bytes(&bytes).is_ok());
+    }
+
+    /// At rest a step of any length costs no integrator step (the state is constant).
+    #[test]
+    fn a_run_at_rest_jumps_to_any_time_without_steps() {
+        let mut a = Arrest::new(Params::default(), Arrest::DEFAULT_TOLERANCE).unwrap();
+        a.advance_to(20.0, &mut |_| {}).unwrap();
+        assert!(a.at_rest(), "{:?}", a.mode());
+        let (before, outputs) = (a.stats(), a.outputs());
+        for t in [1e8, 1e12, 1e300] {
+            a.advance_to(t, &mut |_| {}).unwrap();
+            assert_eq!(a.time(), t);
+            assert_eq!(a.stats().accepted_steps, before.accepted_steps);
+            let o = a.outputs();
+            assert_eq!(
+                (o.position, o.velocity),
+                (outputs.position, outputs.velocity)
+            );
+            assert_eq!(o.peak_rope_force, outputs.peak_rope_force);
+        }
+        // a state at 1e300 s serializes and restores
+        let mut bytes = vec![];
+        a.to_bytes(&mut bytes);
+        assert_eq!(Arrest::from_bytes(&bytes).unwrap(), a);
+    }
+
+    /// Real runs stay far below the bound of one call: the default arrest and a 50 m run-up,
+    /// at the tightest tolerance, the whole run in one call.
+    #[test]
+    fn real_runs_need_far_fewer_pieces_than_the_bound_of_one_call() {
+        for start_position in [0.0, -50.0] {
+            let p = Params {
+                start_position,
+                ..Params::default()
+            };
+            let mut a = Arrest::new(p, 1e-14).unwrap();
+            a.advance_to(1000.0, &mut |_| {}).unwrap();
+            let st = a.stats();
+            let pieces = st.accepted_steps + st.rejected_steps + st.closed_form_segments;
+            eprintln!("start {start_position} m, rtol 1e-14: {pieces} pieces ({st:?})");
+            assert!(pieces < MAX_SEGMENTS_PER_CALL / 4, "{st:?}");
+        }
+    }
+
+    /// One call takes at most MAX_SEGMENTS_PER_CALL pieces; beyond, it is refused and the
+    /// run is unchanged.
+    #[test]
+    fn the_work_of_one_call_is_bounded() {
+        let mut a = Arrest::new(Params::default(), Arrest::DEFAULT_TOLERANCE).unwrap();
+        a.advance_to(20.0, &mut |_| {}).unwrap();
+        a.set_input(0.0, 1e-9, &mut |_| {}).unwrap();
+        let before = a.clone();
+        match a.advance_to(1e12, &mut |_| {}) {
+            Err(SimError::TooMuchWork { .. }) => {}
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(a, before);
+    }
 
     /// A run saved inside a closed-form segment restores and continues bit for bit.
     #[test]

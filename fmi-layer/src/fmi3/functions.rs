@@ -394,27 +394,39 @@ impl<M: Model> Instance<M> {
 
     /// `fmi3GetVariableDependencies`: `out` must have exactly as many elements as
     /// `fmi3GetNumberOfVariableDependencies` says.
-    pub fn get_variable_dependencies(&mut self, vr: u32, out: Option<&mut [Dependency]>) -> Status {
-        let n = out.as_ref().map(|o| o.len());
+    /// `n` is the caller's `nDependencies` and `present` whether its four arrays are non-NULL:
+    /// both are checked against the variable's own dependencies before anything is allocated
+    /// or written (a count other than the FMU's own is refused with a message), then `write`
+    /// receives exactly as many dependencies as the caller's arrays hold.
+    pub fn get_variable_dependencies(
+        &mut self,
+        vr: u32,
+        n: usize,
+        present: bool,
+        write: impl FnOnce(&[Dependency]),
+    ) -> Status {
         self.run(
             Call::GetVariableDependencies,
-            || format!("dependent = {vr}, nDependencies = {n:?}"),
+            || format!("dependent = {vr}, nDependencies = {n}"),
             |inst| {
                 let deps = inst.dependencies_of(vr)?;
-                let out = out.ok_or("independents[] (or another output array) is NULL with nDependencies > 0")?;
-                if out.len() != deps.len() {
+                if n != deps.len() {
                     return Err(format!(
-                        "nDependencies = {} but vr {vr} has {} dependencies (ask fmi3GetNumberOfVariableDependencies)",
-                        out.len(),
+                        "nDependencies = {n} but vr {vr} has {} dependencies (ask fmi3GetNumberOfVariableDependencies)",
                         deps.len()
                     ));
                 }
-                for (o, d) in out.iter_mut().zip(deps) {
-                    *o = Dependency {
+                if n > 0 && !present {
+                    return Err("independents[] (or another output array) is NULL with nDependencies > 0".into());
+                }
+                let out: Vec<Dependency> = deps
+                    .into_iter()
+                    .map(|d| Dependency {
                         independent: d,
                         kind: FMI3_DEPENDENT,
-                    };
-                }
+                    })
+                    .collect();
+                write(&out);
                 Ok(Done::Ok)
             },
         )

@@ -11,7 +11,7 @@ use std::ffi::CString;
 use std::panic::catch_unwind;
 
 pub use super::c_types as sys;
-use super::functions::{Dependency, StepResult};
+use super::functions::StepResult;
 use super::state::{Call, Fmi3};
 use super::Instance;
 use crate::ffi;
@@ -252,23 +252,21 @@ pub unsafe fn do_step<M: Model>(
         || terminate_simulation.is_null()
         || early_return.is_null()
         || last_successful_time.is_null());
-    let mut out = StepResult::default();
-    // SAFETY: as documented (caller).
-    let status = unsafe {
+    // SAFETY: as documented (caller); the outputs are written inside the guard.
+    unsafe {
         with::<M>(c, "fmi3DoStep", |i| {
-            i.do_step(t, h, no_set_prior, present.then_some(&mut out))
+            let mut out = StepResult::default();
+            let status = i.do_step(t, h, no_set_prior, present.then_some(&mut out));
+            if status == Status::Ok {
+                // all four are non-NULL here (checked by the instance) and writable (caller)
+                put(event_handling_needed, out.event_handling_needed);
+                put(terminate_simulation, out.terminate_simulation);
+                put(early_return, out.early_return);
+                put(last_successful_time, out.last_successful_time);
+            }
+            status
         })
-    };
-    if status == Status::Ok.raw() {
-        // SAFETY: all four are non-NULL here (checked by the instance) and writable (caller).
-        unsafe {
-            put(event_handling_needed, out.event_handling_needed);
-            put(terminate_simulation, out.terminate_simulation);
-            put(early_return, out.early_return);
-            put(last_successful_time, out.last_successful_time);
-        }
     }
-    status
 }
 
 /// `fmi3UpdateDiscreteStates`.
@@ -295,25 +293,23 @@ pub unsafe fn update_discrete_states<M: Model>(
     .iter()
     .any(|p| p.is_null())
         && !next_event_time.is_null();
-    let mut info = EventInfo::default();
-    // SAFETY: as documented (caller).
-    let status = unsafe {
+    // SAFETY: as documented (caller); the outputs are written inside the guard.
+    unsafe {
         with::<M>(c, "fmi3UpdateDiscreteStates", |i| {
-            i.update_discrete_states(present.then_some(&mut info))
+            let mut info = EventInfo::default();
+            let status = i.update_discrete_states(present.then_some(&mut info));
+            if status == Status::Ok {
+                // non-NULL (checked) and writable (caller)
+                put(discrete_states_need_update, info.new_discrete_states_needed);
+                put(terminate_simulation, info.terminate_simulation);
+                put(nominals_changed, info.nominals_of_continuous_states_changed);
+                put(values_changed, info.values_of_continuous_states_changed);
+                put(next_event_time_defined, info.next_event_time_defined);
+                put(next_event_time, info.next_event_time);
+            }
+            status
         })
-    };
-    if status == Status::Ok.raw() {
-        // SAFETY: non-NULL (checked) and writable (caller).
-        unsafe {
-            put(discrete_states_need_update, info.new_discrete_states_needed);
-            put(terminate_simulation, info.terminate_simulation);
-            put(nominals_changed, info.nominals_of_continuous_states_changed);
-            put(values_changed, info.values_of_continuous_states_changed);
-            put(next_event_time_defined, info.next_event_time_defined);
-            put(next_event_time, info.next_event_time);
-        }
     }
-    status
 }
 
 /// `fmi3CompletedIntegratorStep`.
@@ -326,28 +322,28 @@ pub unsafe fn completed_integrator_step<M: Model>(
     enter_event_mode: *mut bool,
     terminate_simulation: *mut bool,
 ) -> sys::fmi3Status {
-    let (mut enter, mut terminate) = (false, false);
-    // SAFETY: as documented (caller).
-    let status = unsafe {
+    // SAFETY: as documented (caller); the outputs are written inside the guard.
+    unsafe {
         with::<M>(c, "fmi3CompletedIntegratorStep", |i| {
-            i.completed_integrator_step(
+            let (mut enter, mut terminate) = (false, false);
+            let status = i.completed_integrator_step(
                 no_set_prior,
                 (!enter_event_mode.is_null()).then_some(&mut enter),
                 (!terminate_simulation.is_null()).then_some(&mut terminate),
-            )
+            );
+            if status == Status::Ok {
+                // NULL or writable (caller)
+                put(enter_event_mode, enter);
+                put(terminate_simulation, terminate);
+            }
+            status
         })
-    };
-    if status == Status::Ok.raw() {
-        // SAFETY: NULL or writable (caller).
-        unsafe {
-            put(enter_event_mode, enter);
-            put(terminate_simulation, terminate);
-        }
     }
-    status
 }
 
-/// `fmi3GetVariableDependencies`: the arrays are filled only on success.
+/// `fmi3GetVariableDependencies`: the arrays are filled only on success. Nothing is
+/// allocated or sliced from the caller's `n` before the instance has checked it against the
+/// variable's own number of dependencies (inside the guard).
 ///
 /// # Safety
 /// Each array is NULL or has `n` writable elements.
@@ -360,44 +356,33 @@ pub unsafe fn get_variable_dependencies<M: Model>(
     kinds: *mut sys::fmi3DependencyKind,
     n: usize,
 ) -> sys::fmi3Status {
-    let present = n == 0
-        || !(element_indices_of_dependent.is_null()
-            || independents.is_null()
-            || element_indices_of_independents.is_null()
-            || kinds.is_null());
-    let mut out = vec![
-        Dependency {
-            independent: 0,
-            kind: 0
-        };
-        if present { n } else { 0 }
-    ];
     // SAFETY: as documented (caller).
-    let status = unsafe {
+    unsafe {
         with::<M>(c, "fmi3GetVariableDependencies", |i| {
-            i.get_variable_dependencies(dependent, present.then_some(&mut out[..]))
-        })
-    };
-    if status == Status::Ok.raw() && n > 0 {
-        // SAFETY: all four arrays are non-NULL with n writable elements (checked, caller).
-        unsafe {
-            let (di, ind, ii, k) = (
-                slice_mut(element_indices_of_dependent, n),
-                slice_mut(independents, n),
-                slice_mut(element_indices_of_independents, n),
-                slice_mut(kinds, n),
-            );
-            if let (Some(di), Some(ind), Some(ii), Some(k)) = (di, ind, ii, k) {
-                for (j, d) in out.iter().enumerate() {
-                    di[j] = 0;
-                    ind[j] = d.independent;
-                    ii[j] = 0;
-                    k[j] = d.kind;
+            let present = !(element_indices_of_dependent.is_null()
+                || independents.is_null()
+                || element_indices_of_independents.is_null()
+                || kinds.is_null());
+            i.get_variable_dependencies(dependent, n, present, |out| {
+                // SAFETY: `out.len()` is the caller's `n` (checked by the instance) and the four
+                // arrays are non-NULL with that many writable elements (checked, caller).
+                let (di, ind, ii, k) = (
+                    slice_mut(element_indices_of_dependent, out.len()),
+                    slice_mut(independents, out.len()),
+                    slice_mut(element_indices_of_independents, out.len()),
+                    slice_mut(kinds, out.len()),
+                );
+                if let (Some(di), Some(ind), Some(ii), Some(k)) = (di, ind, ii, k) {
+                    for (j, d) in out.iter().enumerate() {
+                        di[j] = 0;
+                        ind[j] = d.independent;
+                        ii[j] = 0;
+                        k[j] = d.kind;
+                    }
                 }
-            }
-        }
+            })
+        })
     }
-    status
 }
 
 /// A handle behind an `fmi3FMUState*` as the instance sees it: `None` for a NULL pointer.
@@ -410,15 +395,17 @@ pub unsafe fn with_state_ptr<M: Model>(
     p: *mut sys::fmi3FMUState,
     f: impl FnOnce(&mut Instance<M>, Option<&mut crate::FmuStateHandle>) -> Status,
 ) -> sys::fmi3Status {
-    // SAFETY: NULL or readable (caller).
-    let mut handle = unsafe { p.as_ref() }.map(|s| handle_of(*s));
-    // SAFETY: as documented (caller).
-    let status = unsafe { with::<M>(c, function, |i| f(i, handle.as_mut())) };
-    if let (Some(h), false) = (handle, p.is_null()) {
-        // SAFETY: non-NULL and writable (caller).
-        unsafe { *p = state_of(h) };
+    // SAFETY: as documented (caller); the pointer is read and written inside the guard.
+    unsafe {
+        with::<M>(c, function, |i| {
+            let mut handle = p.as_ref().map(|s| handle_of(*s));
+            let status = f(i, handle.as_mut());
+            if let (Some(h), Some(p)) = (handle, p.as_mut()) {
+                *p = state_of(h);
+            }
+            status
+        })
     }
-    status
 }
 
 /// Expand the FMI 3.0 C API (common, Co-Simulation, Model Exchange and the refusing Scheduled

@@ -3,6 +3,7 @@
 //! early return, to the first model event in it.
 
 use super::*;
+use crate::model::ModelError;
 
 /// Where a step ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,11 +68,21 @@ impl<M: Model, S: Standard> Instance<M, S> {
                 format!("{call}: event in the step from t = {now} to {t_end}: {what}")
             })
         };
+        let mut stepped = model.clone();
         let result = if early_return {
-            model.do_step_to_event(&mut values, t_end, &mut event)
+            stepped.do_step_to_event(&mut values, t_end, &mut event)
         } else {
-            model.do_step(&mut values, t_end, &mut event).map(|()| None)
-        };
+            stepped
+                .do_step(&mut values, t_end, &mut event)
+                .map(|()| None)
+        }
+        .and_then(|end| match variables::non_finite(M::VARIABLES, &values) {
+            Some(why) => Err(ModelError(why)),
+            None => Ok(end),
+        });
+        if result.is_ok() {
+            *model = stepped;
+        }
         match result {
             Ok(None) => {
                 self.now.values = values;

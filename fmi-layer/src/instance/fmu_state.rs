@@ -152,7 +152,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             |inst| {
                 Self::can_serialize()?;
                 let bytes = serialize::serialize(inst.known(state)?);
-                let out = out.ok_or("serializedState[] is NULL")?;
+                let out = out.ok_or("serializedState[] is NULL (or size is over 1048576 bytes, more than any state of this FMU)")?;
                 if out.len() != bytes.len() {
                     return Err(format!(
                         "size = {} but the serialized state has {} bytes (ask {})",
@@ -179,7 +179,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             || format!("size = {:?}", bytes.map(|b| b.len())),
             |inst| {
                 Self::can_serialize()?;
-                let bytes = bytes.ok_or("serializedState[] is NULL")?;
+                let bytes = bytes.ok_or("serializedState[] is NULL (or size is over 1048576 bytes, more than any state of this FMU)")?;
                 let handle = Self::pointer(state)?;
                 let snapshot = serialize::deserialize::<M, S::State>(bytes)
                     .map_err(|e| format!("serialized state refused: {e}"))?;

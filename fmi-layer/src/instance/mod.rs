@@ -224,12 +224,15 @@ impl<M: Model, S: Standard> Instance<M, S> {
         if let Some(model) = self.now.model.as_ref() {
             let mut next = model.clone();
             let mut values = self.now.values.clone();
-            next.me_sync(&mut values).map_err(|e| {
-                format!(
-                    "the model cannot be evaluated at t = {} with the current states and inputs: {e}",
-                    self.now.time
-                )
-            })?;
+            let evaluated = next.me_sync(&mut values).map_err(|e| e.to_string());
+            evaluated
+                .and_then(|()| variables::non_finite(M::VARIABLES, &values).map_or(Ok(()), Err))
+                .map_err(|e| {
+                    format!(
+                        "the model cannot be evaluated at t = {} with the current states and inputs: {e}",
+                        self.now.time
+                    )
+                })?;
             self.now.model = Some(next);
             self.now.values = values;
         }

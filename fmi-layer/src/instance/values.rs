@@ -81,8 +81,8 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("vr = {}", vr.map_or("NULL".into(), list)),
             |inst| {
-                let vr = vr.ok_or("vr[] is NULL with nvr > 0")?;
-                let value = value.ok_or("value[] is NULL with nvr > 0")?;
+                let vr = vr.ok_or("vr[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
+                let value = value.ok_or("value[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
                 same_lengths(vr.len(), &[("value[]", value.len())])?;
                 let extras = S::extras::<M>();
                 let mut indicators = false;
@@ -105,6 +105,12 @@ impl<M: Model, S: Standard> Instance<M, S> {
                 let z = if indicators {
                     let mut z = vec![0.0; extras.event_indicators as usize];
                     inst.with_me_model(|m| m.me_event_indicators(&mut z))?;
+                    if let Some(k) = z.iter().position(|x| !x.is_finite()) {
+                        return Err(format!(
+                            "event indicator {k} = {} is not a finite number: the model cannot compute it in this state",
+                            z[k]
+                        ));
+                    }
                     z
                 } else {
                     Vec::new()
@@ -164,8 +170,8 @@ impl<M: Model, S: Standard> Instance<M, S> {
                 )
             },
             |inst| {
-                let vr = vr.ok_or("vr[] is NULL with nvr > 0")?;
-                let value = value.ok_or("value[] is NULL with nvr > 0")?;
+                let vr = vr.ok_or("vr[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
+                let value = value.ok_or("value[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
                 same_lengths(vr.len(), &[("value[]", value.len())])?;
                 let state = inst.now.state;
                 let mut checked = Vec::with_capacity(vr.len());
@@ -257,9 +263,9 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("vr = {}", vr.map_or("NULL".into(), list)),
             |_| {
-                let vr = vr.ok_or("vr[] is NULL with nvr > 0")?;
+                let vr = vr.ok_or("vr[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
                 if !vr.is_empty() && !arrays_present {
-                    return Err("value[] is NULL with nvr > 0".into());
+                    return Err("value[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)".into());
                 }
                 match vr.first() {
                     None => Ok(Done::Ok),
