@@ -241,19 +241,7 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
             "malformed: stop time {stop_time:?} is not a finite number >= the start time {start_time}"
         ));
     }
-    // The order a run keeps: start time <= last event instant <= time (Model Exchange may set
-    // the time back by round-off, see `time_to`).
-    let slack = |t: f64| 1e-9 * (1.0 + t.abs());
-    if event_time < start_time - slack(start_time) {
-        return Err(format!(
-            "malformed: event time {event_time} is before the start time {start_time}"
-        ));
-    }
-    if time < event_time - slack(event_time) || time < start_time - slack(start_time) {
-        return Err(format!(
-            "malformed: time {time} is before the last event instant {event_time} or the start time {start_time}"
-        ));
-    }
+
     let n = r.u32("number of variables")? as usize;
     if n != M::VARIABLES.len() {
         return Err(format!(
@@ -326,6 +314,22 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
             "malformed: {} unread bytes at the end",
             buf.len() - r.at
         ));
+    }
+    // The order a run keeps once the model exists (initialization sets all three to the start
+    // time): start time <= last event instant <= time (Model Exchange may set the time back by
+    // round-off, see `time_to`).
+    let slack = |t: f64| 1e-9 * (1.0 + t.abs());
+    if model.is_some() {
+        if event_time < start_time - slack(start_time) {
+            return Err(format!(
+                "malformed: event time {event_time} is before the start time {start_time}"
+            ));
+        }
+        if time < event_time - slack(event_time) || time < start_time - slack(start_time) {
+            return Err(format!(
+                "malformed: time {time} is before the last event instant {event_time} or the start time {start_time}"
+            ));
+        }
     }
     let needs_model = state.has_model() == Some(true);
     let forbids_model = state.has_model() == Some(false);

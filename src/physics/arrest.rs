@@ -39,6 +39,12 @@ pub enum SimError {
     BadInput {
         value: f64,
     },
+    /// A reported quantity is not a finite number at `t` (the run is unchanged).
+    NonFinite {
+        t: f64,
+        name: &'static str,
+        value: f64,
+    },
     /// One call would take more than [`MAX_SEGMENTS_PER_CALL`] pieces of solution (steps or
     /// closed-form segments): refused instead of running for minutes (the run is unchanged).
     TooMuchWork {
@@ -69,6 +75,10 @@ impl std::fmt::Display for SimError {
             SimError::BadInput { value } => {
                 write!(f, "external force {value} N is not a finite number")
             }
+            SimError::NonFinite { t, name, value } => write!(
+                f,
+                "{name} = {value} at t = {t} s is not a finite number: refused, the run is unchanged"
+            ),
             SimError::TooMuchWork { t, target, segments } => write!(
                 f,
                 "advancing from t = {t} s to {target} s needs more than {segments} integrator steps in one call (the car is moving or the force ramps all the way): refused, the run is unchanged; take shorter steps"
@@ -404,7 +414,18 @@ impl Arrest {
             return Ok(None);
         }
         let saved = self.clone();
-        let r = self.advance_inner(t, stop_at_milestones, event);
+        let mut r = self.advance_inner(t, stop_at_milestones, event);
+        if r.is_ok() {
+            // what a caller reads must be finite (a run of absurd states overflows): refused
+            // here, where the run can be put back at no cost
+            if let Some((name, value)) = self.report().first_non_finite() {
+                r = Err(SimError::NonFinite {
+                    t: self.t,
+                    name,
+                    value,
+                });
+            }
+        }
         if r.is_err() {
             *self = saved;
         }

@@ -68,6 +68,42 @@ pub struct Report {
     pub stretch: f64,
 }
 
+impl Report {
+    /// The first reported number that is not finite (name, value): none in any real run.
+    pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
+        let (o, e, r) = (&self.outputs, &self.energy, &self.rates);
+        [
+            ("brakingDistance", o.braking_distance),
+            ("rope.force", o.rope_force),
+            ("peakRopeForce", o.peak_rope_force),
+            ("tramcar.position", o.position),
+            ("tramcar.velocity", o.velocity),
+            ("tramcar.acceleration", o.acceleration),
+            ("peakDeceleration", o.peak_deceleration),
+            ("rope.payout", o.payout),
+            ("rope.payoutSpeed", o.payout_speed),
+            ("absorber.absorbedEnergy", o.absorbed_energy),
+            ("absorber.plateTemperature", o.plate_temperature),
+            ("arrestTime", o.arrest_time),
+            ("energy.trackResistance", e.track_resistance),
+            ("energy.externalWork", e.external_work),
+            ("energy.ropeDamping", e.rope_damping),
+            ("energy.neglectedTerms", e.neglected_terms),
+            ("rope.payoutAcceleration", r.payout_acceleration),
+            ("absorber.absorbedPower", r.absorbed_power),
+            ("absorber.heatingRate", r.heating_rate),
+            ("rope.stretchRate", r.stretch_rate),
+            ("energy.trackResistancePower", r.track_resistance_power),
+            ("energy.externalPower", r.external_power),
+            ("energy.ropeDampingPower", r.rope_damping_power),
+            ("energy.neglectedTermsPower", r.neglected_terms_power),
+            ("rope.stretch", self.stretch),
+        ]
+        .into_iter()
+        .find(|(_, x)| !x.is_finite())
+    }
+}
+
 /// Every term of the energy balance (J):
 /// initial kinetic + initial rope elastic (pretension) + gravity work + external work =
 /// track resistance + impact loss + absorber work + rope damping + kinetic + rope elastic +

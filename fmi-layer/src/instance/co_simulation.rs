@@ -68,21 +68,20 @@ impl<M: Model, S: Standard> Instance<M, S> {
                 format!("{call}: event in the step from t = {now} to {t_end}: {what}")
             })
         };
-        let mut stepped = model.clone();
+        // A value the model could not compute finitely fails the step like a model error
+        // (the model itself refuses such steps where it can, leaving itself unchanged; this
+        // check is the layer's net for any model: the values and time stay the old ones and
+        // the instance goes into the error state, from which only restoring a state or a
+        // reset, which replace the model, lead on).
         let result = if early_return {
-            stepped.do_step_to_event(&mut values, t_end, &mut event)
+            model.do_step_to_event(&mut values, t_end, &mut event)
         } else {
-            stepped
-                .do_step(&mut values, t_end, &mut event)
-                .map(|()| None)
+            model.do_step(&mut values, t_end, &mut event).map(|()| None)
         }
         .and_then(|end| match variables::non_finite(M::VARIABLES, &values) {
             Some(why) => Err(ModelError(why)),
             None => Ok(end),
         });
-        if result.is_ok() {
-            *model = stepped;
-        }
         match result {
             Ok(None) => {
                 self.now.values = values;
