@@ -102,7 +102,8 @@ pub trait Model: Clone + Send + 'static {
     /// Advance from the model's current time to `t_end` (> current time), reading the inputs
     /// from `values` and writing the outputs at `t_end` into `values`.
     /// `event` is called once per model event with a short message (for the logEvents category).
-    /// On error the model must be unchanged.
+    /// On error the model must be unchanged. A step whose outputs or locals would not be
+    /// finite numbers must fail (the layer returns what `values` holds with status OK).
     fn do_step(
         &mut self,
         values: &mut Values,

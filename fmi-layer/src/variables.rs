@@ -150,15 +150,25 @@ pub fn list<T: std::fmt::Debug>(xs: &[T]) -> String {
 /// Only what a step or an evaluation computes is checked (outputs and locals); a calculated
 /// parameter is fixed at initialization and may be infinite by its definition.
 pub fn non_finite(table: &[VarDef], values: &crate::model::Values) -> Option<String> {
-    table.iter().zip(&values.0).find_map(|(def, v)| match *v {
-        Value::Real(x)
-            if !x.is_finite() && matches!(def.causality, Causality::Output | Causality::Local) =>
-        {
-            Some(format!(
-            "{} (vr {}) = {x} is not a finite number: the model cannot compute it in this state",
-                def.name, def.vr
-            ))
-        }
+    // One pass over the values without branches (x * 0 is NaN exactly when x is not finite,
+    // so the sum is NaN exactly when some Real is not); the table only when one is (rare).
+    let probe = values.0.iter().fold(0.0, |acc, v| match *v {
+        Value::Real(x) => acc + x * 0.0,
+        _ => acc,
+    });
+    if !probe.is_nan() {
+        return None;
+    }
+    values.0.iter().enumerate().find_map(|(i, v)| match *v {
+        Value::Real(x) if !x.is_finite() => table
+            .get(i)
+            .filter(|def| matches!(def.causality, Causality::Output | Causality::Local))
+            .map(|def| {
+                format!(
+                    "{} (vr {}) = {x} is not a finite number: the model cannot compute it in this state",
+                    def.name, def.vr
+                )
+            }),
         _ => None,
     })
 }

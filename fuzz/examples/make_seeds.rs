@@ -18,7 +18,13 @@ fn main() {
     // ---- serialized states of real runs
     for (kind, tag) in [
         (Kind::Fmi2Cs, "fmi2cs"),
-        (Kind::Fmi3Cs { early_return: false, event_mode: false }, "fmi3cs"),
+        (
+            Kind::Fmi3Cs {
+                early_return: false,
+                event_mode: false,
+            },
+            "fmi3cs",
+        ),
         (Kind::Fmi2Me, "fmi2me"),
         (Kind::Fmi3Me, "fmi3me"),
     ] {
@@ -26,7 +32,11 @@ fn main() {
         let c = slot.c;
         let fmi3 = matches!(kind, Kind::Fmi3Cs { .. } | Kind::Fmi3Me);
         let me = matches!(kind, Kind::Fmi2Me | Kind::Fmi3Me);
-        write(&states, &format!("{tag}-instantiated"), &[&[0u8][..], &serialized(&slot).unwrap()].concat());
+        write(
+            &states,
+            &format!("{tag}-instantiated"),
+            &[&[0u8][..], &serialized(&slot).unwrap()].concat(),
+        );
         // SAFETY: a live instance, valid arguments.
         unsafe {
             if fmi3 {
@@ -87,7 +97,11 @@ fn main() {
                 }
             }
             if let Some(bytes) = serialized(&slot) {
-                write(&states, &format!("{tag}-{k}"), &[&[(k as u8) << 2][..], &bytes].concat());
+                write(
+                    &states,
+                    &format!("{tag}-{k}"),
+                    &[&[(k as u8) << 2][..], &bytes].concat(),
+                );
             }
         }
     }

@@ -45,20 +45,29 @@ fn timed<R>(name: &str, f: impl FnOnce() -> R) -> R {
     let start = Instant::now();
     let r = f();
     let took = start.elapsed();
-    assert!(took <= CALL_LIMIT, "{name} took {took:?} (limit {CALL_LIMIT:?})");
+    assert!(
+        took <= CALL_LIMIT,
+        "{name} took {took:?} (limit {CALL_LIMIT:?})"
+    );
     r
 }
 
 /// An FMI 2.0 status: one of the enum, never fmi2Fatal (only a caught panic gives it) nor
 /// fmi2Pending (this FMU has no asynchronous step).
 fn ok2(name: &str, s: s2::fmi2Status) -> bool {
-    assert!(s <= 3, "{name} returned status {s} (fmi2Fatal, fmi2Pending or outside the enum)");
+    assert!(
+        s <= 3,
+        "{name} returned status {s} (fmi2Fatal, fmi2Pending or outside the enum)"
+    );
     s == 0
 }
 
 /// An FMI 3.0 status: one of the enum, never fmi3Fatal.
 fn ok3(name: &str, s: s3::fmi3Status) -> bool {
-    assert!(s <= 3, "{name} returned status {s} (fmi3Fatal or outside the enum)");
+    assert!(
+        s <= 3,
+        "{name} returned status {s} (fmi3Fatal or outside the enum)"
+    );
     s == 0
 }
 
@@ -82,7 +91,10 @@ fn computed_reals() -> Vec<u32> {
 
 /// The number of continuous states and event indicators (asked of the FMU once).
 fn me_sizes() -> (usize, usize) {
-    let nx = VARIABLES.iter().filter(|v| v.derivative_of.is_some()).count();
+    let nx = VARIABLES
+        .iter()
+        .filter(|v| v.derivative_of.is_some())
+        .count();
     (nx, fmu::physics::EVENT_INDICATORS)
 }
 
@@ -163,7 +175,7 @@ impl<'a> Bytes<'a> {
             0 => 0,
             1 => 1,
             2 | 3 | 4 => own,
-            5 => own + 1,
+            5 => own.saturating_add(1),
             6 => own.saturating_sub(1),
             7 => usize::MAX,
             8 => usize::MAX / 8,
@@ -223,7 +235,10 @@ impl<T: Copy> Array<T> {
 pub enum Kind {
     Fmi2Cs,
     Fmi2Me,
-    Fmi3Cs { early_return: bool, event_mode: bool },
+    Fmi3Cs {
+        early_return: bool,
+        event_mode: bool,
+    },
     Fmi3Me,
 }
 
@@ -318,7 +333,11 @@ pub fn check_outputs(slot: &Slot, name: &str) {
             fmu::fmi2GetReal(slot.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
         }
     });
-    let ok = if slot.kind.fmi3() { ok3(name, s) } else { ok2(name, s) };
+    let ok = if slot.kind.fmi3() {
+        ok3(name, s)
+    } else {
+        ok2(name, s)
+    };
     if ok {
         finite(name, "output", &out);
     }
@@ -347,12 +366,20 @@ pub fn fix_up(buf: &mut [u8]) {
 /// changes. (A wrong GUID is refused at once; `call_program` deserializes garbage too.)
 fn with_current_guid(data: &[u8]) -> Vec<u8> {
     let g = fmu::generated::GUID.as_bytes();
-    let Some(n) = data.get(28..32).map(|b| u32::from_le_bytes(b.try_into().unwrap()) as usize)
+    let Some(n) = data
+        .get(28..32)
+        .map(|b| u32::from_le_bytes(b.try_into().unwrap()) as usize)
     else {
         return data.to_vec();
     };
     match 32usize.checked_add(n).filter(|&end| end <= data.len()) {
-        Some(end) => [&data[..28], &(g.len() as u32).to_le_bytes(), g, &data[end..]].concat(),
+        Some(end) => [
+            &data[..28],
+            &(g.len() as u32).to_le_bytes(),
+            g,
+            &data[end..],
+        ]
+        .concat(),
         None => data.to_vec(),
     }
 }
@@ -395,7 +422,11 @@ pub fn serialized_state(data: &[u8]) {
             fmu::fmi2DeSerializeFMUstate(slot.c, buf.as_ptr().cast(), buf.len(), &mut h)
         }
     });
-    let accepted = if fmi3 { ok3("DeserializeFMUState", s) } else { ok2("DeserializeFMUState", s) };
+    let accepted = if fmi3 {
+        ok3("DeserializeFMUState", s)
+    } else {
+        ok2("DeserializeFMUState", s)
+    };
     if !accepted {
         return;
     }
@@ -407,7 +438,11 @@ pub fn serialized_state(data: &[u8]) {
             fmu::fmi2SetFMUstate(slot.c, h)
         }
     });
-    let set = if fmi3 { ok3("SetFMUState", s) } else { ok2("SetFMUState", s) };
+    let set = if fmi3 {
+        ok3("SetFMUState", s)
+    } else {
+        ok2("SetFMUState", s)
+    };
     if !set {
         return;
     }
@@ -462,7 +497,11 @@ fn exercise(slot: &Slot, h: f64) {
                         fmu::fmi2GetDerivatives(c, dx.as_mut_ptr(), nx)
                     }
                 });
-                if if fmi3 { ok3("derivatives", s) } else { ok2("derivatives", s) } {
+                if if fmi3 {
+                    ok3("derivatives", s)
+                } else {
+                    ok2("derivatives", s)
+                } {
                     finite("GetDerivatives", "derivative", &dx);
                 }
                 let s = timed("GetEventIndicators", || {
@@ -472,7 +511,11 @@ fn exercise(slot: &Slot, h: f64) {
                         fmu::fmi2GetEventIndicators(c, z.as_mut_ptr(), ni)
                     }
                 });
-                if if fmi3 { ok3("indicators", s) } else { ok2("indicators", s) } {
+                if if fmi3 {
+                    ok3("indicators", s)
+                } else {
+                    ok2("indicators", s)
+                } {
                     finite("GetEventIndicators", "indicator", &z);
                 }
                 let s = timed("GetContinuousStates", || {
@@ -482,7 +525,11 @@ fn exercise(slot: &Slot, h: f64) {
                         fmu::fmi2GetContinuousStates(c, x.as_mut_ptr(), nx)
                     }
                 });
-                if if fmi3 { ok3("states", s) } else { ok2("states", s) } {
+                if if fmi3 {
+                    ok3("states", s)
+                } else {
+                    ok2("states", s)
+                } {
                     finite("GetContinuousStates", "state", &x);
                 }
                 check_outputs(slot, "GetReal (Model Exchange)");
@@ -498,8 +545,16 @@ fn round_trip(slot: &Slot) {
     let mut h: *mut c_void = null_mut();
     // SAFETY: valid pointers and sizes throughout; a live instance.
     unsafe {
-        let s = if fmi3 { fmu::fmi3GetFMUState(c, &mut h) } else { fmu::fmi2GetFMUstate(c, &mut h) };
-        if !(if fmi3 { ok3("GetFMUState", s) } else { ok2("GetFMUState", s) }) {
+        let s = if fmi3 {
+            fmu::fmi3GetFMUState(c, &mut h)
+        } else {
+            fmu::fmi2GetFMUstate(c, &mut h)
+        };
+        if !(if fmi3 {
+            ok3("GetFMUState", s)
+        } else {
+            ok2("GetFMUState", s)
+        }) {
             return; // e.g. in state error after a refused step: no state can be taken
         }
         let mut n = 0usize;
@@ -508,14 +563,24 @@ fn round_trip(slot: &Slot) {
         } else {
             fmu::fmi2SerializedFMUstateSize(c, h, &mut n)
         };
-        assert!(if fmi3 { ok3("size", s) } else { ok2("size", s) }, "size of a state refused");
+        assert!(
+            if fmi3 { ok3("size", s) } else { ok2("size", s) },
+            "size of a state refused"
+        );
         let mut bytes = vec![0u8; n];
         let s = if fmi3 {
             fmu::fmi3SerializeFMUState(c, h, bytes.as_mut_ptr(), n)
         } else {
             fmu::fmi2SerializeFMUstate(c, h, bytes.as_mut_ptr().cast(), n)
         };
-        assert!(if fmi3 { ok3("serialize", s) } else { ok2("serialize", s) }, "serialize refused");
+        assert!(
+            if fmi3 {
+                ok3("serialize", s)
+            } else {
+                ok2("serialize", s)
+            },
+            "serialize refused"
+        );
         let mut h2: *mut c_void = null_mut();
         let s = if fmi3 {
             fmu::fmi3DeserializeFMUState(c, bytes.as_ptr(), n, &mut h2)
@@ -523,8 +588,13 @@ fn round_trip(slot: &Slot) {
             fmu::fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), n, &mut h2)
         };
         assert!(
-            if fmi3 { ok3("deserialize", s) } else { ok2("deserialize", s) },
-            "the FMU refused a state it serialized itself"
+            if fmi3 {
+                ok3("deserialize", s)
+            } else {
+                ok2("deserialize", s)
+            },
+            "the FMU refused a state it serialized itself: {}",
+            why_refused(&bytes)
         );
     }
 }
@@ -599,14 +669,26 @@ fn instantiate_hostile(b: &mut Bytes) -> Option<Slot> {
                     5 => 7,
                     _ => u32::from(kind == Kind::Fmi2Cs),
                 };
-                fmu::fmi2Instantiate(name, ty, id(g.as_ptr()), null(), null(), 0, i32::from(bad == 6))
+                fmu::fmi2Instantiate(
+                    name,
+                    ty,
+                    id(g.as_ptr()),
+                    null(),
+                    null(),
+                    0,
+                    i32::from(bad == 6),
+                )
             }
             Kind::Fmi3Cs {
                 early_return,
                 event_mode,
             } => {
                 let required = [0u32; 2];
-                let (p, n) = if bad == 5 { (required.as_ptr(), 2) } else { (null(), 0) };
+                let (p, n) = if bad == 5 {
+                    (required.as_ptr(), 2)
+                } else {
+                    (null(), 0)
+                };
                 fmu::fmi3InstantiateCoSimulation(
                     name,
                     id(t.as_ptr()),
@@ -680,7 +762,11 @@ fn step_start(b: &mut Bytes, slot: &Slot) -> f64 {
 
 /// One FMI 2.0 call chosen by `op`.
 fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
-    let c = if b.byte() % 32 == 0 { other.unwrap_or(null_mut()) } else { slot.c };
+    let c = if b.byte() % 32 == 0 {
+        other.unwrap_or(null_mut())
+    } else {
+        slot.c
+    };
     let (nx, ni) = me_sizes();
     let nv = VARIABLES.len();
     // SAFETY: every array passed has the count passed with it, or is NULL, or the count is
@@ -697,13 +783,22 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 }
             }
             3 => {
-                ok2("fmi2EnterInitializationMode", timed("enter", || fmu::fmi2EnterInitializationMode(c)));
+                ok2(
+                    "fmi2EnterInitializationMode",
+                    timed("enter", || fmu::fmi2EnterInitializationMode(c)),
+                );
             }
             4 => {
-                ok2("fmi2ExitInitializationMode", timed("exit", || fmu::fmi2ExitInitializationMode(c)));
+                ok2(
+                    "fmi2ExitInitializationMode",
+                    timed("exit", || fmu::fmi2ExitInitializationMode(c)),
+                );
             }
             5 => {
-                ok2("fmi2Terminate", timed("terminate", || fmu::fmi2Terminate(c)));
+                ok2(
+                    "fmi2Terminate",
+                    timed("terminate", || fmu::fmi2Terminate(c)),
+                );
             }
             6 => {
                 if ok2("fmi2Reset", timed("reset", || fmu::fmi2Reset(c))) && c == slot.c {
@@ -715,10 +810,14 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let vr0 = b.vr();
                 let mut vr = Array::new(n, b.byte() % 16 == 0, vr0);
                 let mut out = Array::new(n, b.byte() % 16 == 0, 0.0f64);
-                let s = timed("fmi2GetReal", || fmu::fmi2GetReal(c, vr.cptr(), n, out.ptr()));
+                let s = timed("fmi2GetReal", || {
+                    fmu::fmi2GetReal(c, vr.cptr(), n, out.ptr())
+                });
                 if ok2("fmi2GetReal", s) && n <= 1 << 20 {
                     let def = VARIABLES.get(vr0 as usize);
-                    if def.is_some_and(|d| matches!(d.causality, Causality::Output | Causality::Local)) {
+                    if def.is_some_and(|d| {
+                        matches!(d.causality, Causality::Output | Causality::Local)
+                    }) {
                         finite("fmi2GetReal", "value", &out.buf);
                     }
                 }
@@ -727,56 +826,100 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let mut out = Array::new(n, b.byte() % 16 == 0, 0i32);
-                ok2("fmi2GetInteger", timed("GetInteger", || fmu::fmi2GetInteger(c, vr.cptr(), n, out.ptr())));
+                ok2(
+                    "fmi2GetInteger",
+                    timed("GetInteger", || {
+                        fmu::fmi2GetInteger(c, vr.cptr(), n, out.ptr())
+                    }),
+                );
             }
             10 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let mut out = Array::new(n, b.byte() % 16 == 0, 0i32);
-                ok2("fmi2GetBoolean", timed("GetBoolean", || fmu::fmi2GetBoolean(c, vr.cptr(), n, out.ptr())));
+                ok2(
+                    "fmi2GetBoolean",
+                    timed("GetBoolean", || {
+                        fmu::fmi2GetBoolean(c, vr.cptr(), n, out.ptr())
+                    }),
+                );
             }
             11 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let mut out = Array::new(n, b.byte() % 16 == 0, null::<c_char>());
-                ok2("fmi2GetString", timed("GetString", || fmu::fmi2GetString(c, vr.cptr(), n, out.ptr())));
+                ok2(
+                    "fmi2GetString",
+                    timed("GetString", || {
+                        fmu::fmi2GetString(c, vr.cptr(), n, out.ptr())
+                    }),
+                );
             }
             12 | 13 | 14 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let mut x = Array::new(n, b.byte() % 16 == 0, b.real());
-                ok2("fmi2SetReal", timed("SetReal", || fmu::fmi2SetReal(c, vr.cptr(), n, x.cptr())));
+                ok2(
+                    "fmi2SetReal",
+                    timed("SetReal", || fmu::fmi2SetReal(c, vr.cptr(), n, x.cptr())),
+                );
             }
             15 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let v = [0, 1, -1, i32::MAX, i32::MIN, 3][usize::from(b.byte()) % 6];
                 let mut x = Array::new(n, b.byte() % 16 == 0, v);
-                ok2("fmi2SetInteger", timed("SetInteger", || fmu::fmi2SetInteger(c, vr.cptr(), n, x.cptr())));
+                ok2(
+                    "fmi2SetInteger",
+                    timed("SetInteger", || {
+                        fmu::fmi2SetInteger(c, vr.cptr(), n, x.cptr())
+                    }),
+                );
             }
             16 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let mut x = Array::new(n, b.byte() % 16 == 0, i32::from(b.byte()) - 1);
-                ok2("fmi2SetBoolean", timed("SetBoolean", || fmu::fmi2SetBoolean(c, vr.cptr(), n, x.cptr())));
+                ok2(
+                    "fmi2SetBoolean",
+                    timed("SetBoolean", || {
+                        fmu::fmi2SetBoolean(c, vr.cptr(), n, x.cptr())
+                    }),
+                );
             }
             17 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let text: *const c_char = if b.flag() { null() } else { c"x".as_ptr() };
                 let mut x = Array::new(n, b.byte() % 16 == 0, text);
-                ok2("fmi2SetString", timed("SetString", || fmu::fmi2SetString(c, vr.cptr(), n, x.cptr())));
+                ok2(
+                    "fmi2SetString",
+                    timed("SetString", || {
+                        fmu::fmi2SetString(c, vr.cptr(), n, x.cptr())
+                    }),
+                );
             }
             18 => {
                 let mut h = handle(b, slot);
-                let p: *mut *mut c_void = if b.byte() % 8 == 0 { null_mut() } else { &mut h };
-                if ok2("fmi2GetFMUstate", timed("GetFMUstate", || fmu::fmi2GetFMUstate(c, p))) && !h.is_null() {
+                let p: *mut *mut c_void = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut h
+                };
+                if ok2(
+                    "fmi2GetFMUstate",
+                    timed("GetFMUstate", || fmu::fmi2GetFMUstate(c, p)),
+                ) && !h.is_null()
+                {
                     slot.states.push(h);
                 }
             }
             19 => {
                 let h = handle(b, slot);
-                if ok2("fmi2SetFMUstate", timed("SetFMUstate", || fmu::fmi2SetFMUstate(c, h))) {
+                if ok2(
+                    "fmi2SetFMUstate",
+                    timed("SetFMUstate", || fmu::fmi2SetFMUstate(c, h)),
+                ) {
                     let mut t = 0.0;
                     if fmu::fmi2GetRealStatus(c, 2, &mut t) == 0 {
                         slot.time = t;
@@ -785,18 +928,38 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
             }
             20 => {
                 let mut h = handle(b, slot);
-                let p: *mut *mut c_void = if b.byte() % 8 == 0 { null_mut() } else { &mut h };
-                ok2("fmi2FreeFMUstate", timed("FreeFMUstate", || fmu::fmi2FreeFMUstate(c, p)));
+                let p: *mut *mut c_void = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut h
+                };
+                ok2(
+                    "fmi2FreeFMUstate",
+                    timed("FreeFMUstate", || fmu::fmi2FreeFMUstate(c, p)),
+                );
             }
             21 | 22 => {
                 let h = handle(b, slot);
                 let mut n = 0usize;
-                let p: *mut usize = if b.byte() % 8 == 0 { null_mut() } else { &mut n };
-                let _ = ok2("size", timed("SerializedFMUstateSize", || fmu::fmi2SerializedFMUstateSize(c, h, p)));
+                let p: *mut usize = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut n
+                };
+                let _ = ok2(
+                    "size",
+                    timed("SerializedFMUstateSize", || {
+                        fmu::fmi2SerializedFMUstateSize(c, h, p)
+                    }),
+                );
                 let m = if b.flag() { n } else { b.count(n) };
                 let mut out = Array::new(m, b.byte() % 16 == 0, 0 as c_char);
-                if ok2("fmi2SerializeFMUstate", timed("Serialize", || fmu::fmi2SerializeFMUstate(c, h, out.ptr(), m)))
-                    && m <= 1 << 20
+                if ok2(
+                    "fmi2SerializeFMUstate",
+                    timed("Serialize", || {
+                        fmu::fmi2SerializeFMUstate(c, h, out.ptr(), m)
+                    }),
+                ) && m <= 1 << 20
                 {
                     // flip a byte (the checksum must catch it) or not, and read it back
                     if b.flag() && !out.buf.is_empty() {
@@ -804,9 +967,12 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                         out.buf[i] ^= 1 << (b.byte() % 8);
                     }
                     let mut h2: *mut c_void = null_mut();
-                    if ok2("fmi2DeSerializeFMUstate", timed("Deserialize", || {
-                        fmu::fmi2DeSerializeFMUstate(c, out.cptr(), m, &mut h2)
-                    })) {
+                    if ok2(
+                        "fmi2DeSerializeFMUstate",
+                        timed("Deserialize", || {
+                            fmu::fmi2DeSerializeFMUstate(c, out.cptr(), m, &mut h2)
+                        }),
+                    ) {
                         slot.states.push(h2);
                     }
                 }
@@ -815,35 +981,55 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let m = b.count(64);
                 let mut bytes = Array::new(m, b.byte() % 16 == 0, b.byte() as c_char);
                 let mut h2 = handle(b, slot);
-                ok2("fmi2DeSerializeFMUstate", timed("Deserialize", || {
-                    fmu::fmi2DeSerializeFMUstate(c, bytes.cptr(), m, &mut h2)
-                }));
+                ok2(
+                    "fmi2DeSerializeFMUstate",
+                    timed("Deserialize", || {
+                        fmu::fmi2DeSerializeFMUstate(c, bytes.cptr(), m, &mut h2)
+                    }),
+                );
             }
             24 => {
                 let n = b.count(1);
                 let mut v = Array::new(n, b.flag(), 0u32);
                 let mut d = Array::new(n, b.flag(), 0.0f64);
-                ok2("fmi2GetDirectionalDerivative", timed("GetDirectionalDerivative", || {
-                    fmu::fmi2GetDirectionalDerivative(c, v.cptr(), n, v.cptr(), n, d.cptr(), d.ptr())
-                }));
+                ok2(
+                    "fmi2GetDirectionalDerivative",
+                    timed("GetDirectionalDerivative", || {
+                        fmu::fmi2GetDirectionalDerivative(
+                            c,
+                            v.cptr(),
+                            n,
+                            v.cptr(),
+                            n,
+                            d.cptr(),
+                            d.ptr(),
+                        )
+                    }),
+                );
             }
             25 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let mut order = Array::new(n, b.byte() % 16 == 0, i32::from(b.byte() % 4) - 1);
                 let mut x = Array::new(n, b.byte() % 16 == 0, b.real());
-                ok2("fmi2SetRealInputDerivatives", timed("SetRealInputDerivatives", || {
-                    fmu::fmi2SetRealInputDerivatives(c, vr.cptr(), n, order.cptr(), x.cptr())
-                }));
+                ok2(
+                    "fmi2SetRealInputDerivatives",
+                    timed("SetRealInputDerivatives", || {
+                        fmu::fmi2SetRealInputDerivatives(c, vr.cptr(), n, order.cptr(), x.cptr())
+                    }),
+                );
             }
             26 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let mut order = Array::new(n, b.byte() % 16 == 0, i32::from(b.byte() % 4) - 1);
                 let mut x = Array::new(n, b.byte() % 16 == 0, 0.0);
-                if ok2("fmi2GetRealOutputDerivatives", timed("GetRealOutputDerivatives", || {
-                    fmu::fmi2GetRealOutputDerivatives(c, vr.cptr(), n, order.cptr(), x.ptr())
-                })) && n <= 1 << 20
+                if ok2(
+                    "fmi2GetRealOutputDerivatives",
+                    timed("GetRealOutputDerivatives", || {
+                        fmu::fmi2GetRealOutputDerivatives(c, vr.cptr(), n, order.cptr(), x.ptr())
+                    }),
+                ) && n <= 1 << 20
                 {
                     finite("fmi2GetRealOutputDerivatives", "derivative", &x.buf);
                 }
@@ -858,7 +1044,10 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 }
             }
             31 => {
-                ok2("fmi2CancelStep", timed("CancelStep", || fmu::fmi2CancelStep(c)));
+                ok2(
+                    "fmi2CancelStep",
+                    timed("CancelStep", || fmu::fmi2CancelStep(c)),
+                );
             }
             32 => {
                 let kind = u32::from(b.byte() % 6);
@@ -866,15 +1055,42 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let mut r = 0.0;
                 let mut i = 0i32;
                 let mut text: *const c_char = null();
-                ok2("fmi2GetStatus", timed("GetStatus", || fmu::fmi2GetStatus(c, kind, &mut st)));
-                ok2("fmi2GetRealStatus", timed("GetRealStatus", || fmu::fmi2GetRealStatus(c, kind, &mut r)));
-                ok2("fmi2GetIntegerStatus", timed("GetIntegerStatus", || fmu::fmi2GetIntegerStatus(c, kind, &mut i)));
-                ok2("fmi2GetBooleanStatus", timed("GetBooleanStatus", || fmu::fmi2GetBooleanStatus(c, kind, &mut i)));
-                ok2("fmi2GetStringStatus", timed("GetStringStatus", || fmu::fmi2GetStringStatus(c, kind, &mut text)));
-                ok2("fmi2GetStatus(NULL)", fmu::fmi2GetStatus(c, kind, null_mut()));
+                ok2(
+                    "fmi2GetStatus",
+                    timed("GetStatus", || fmu::fmi2GetStatus(c, kind, &mut st)),
+                );
+                ok2(
+                    "fmi2GetRealStatus",
+                    timed("GetRealStatus", || fmu::fmi2GetRealStatus(c, kind, &mut r)),
+                );
+                ok2(
+                    "fmi2GetIntegerStatus",
+                    timed("GetIntegerStatus", || {
+                        fmu::fmi2GetIntegerStatus(c, kind, &mut i)
+                    }),
+                );
+                ok2(
+                    "fmi2GetBooleanStatus",
+                    timed("GetBooleanStatus", || {
+                        fmu::fmi2GetBooleanStatus(c, kind, &mut i)
+                    }),
+                );
+                ok2(
+                    "fmi2GetStringStatus",
+                    timed("GetStringStatus", || {
+                        fmu::fmi2GetStringStatus(c, kind, &mut text)
+                    }),
+                );
+                ok2(
+                    "fmi2GetStatus(NULL)",
+                    fmu::fmi2GetStatus(c, kind, null_mut()),
+                );
             }
             33 => {
-                ok2("fmi2EnterEventMode", timed("EnterEventMode", || fmu::fmi2EnterEventMode(c)));
+                ok2(
+                    "fmi2EnterEventMode",
+                    timed("EnterEventMode", || fmu::fmi2EnterEventMode(c)),
+                );
             }
             34 => {
                 let mut info = s2::fmi2EventInfo {
@@ -885,23 +1101,43 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     nextEventTimeDefined: 0,
                     nextEventTime: 0.0,
                 };
-                let p: *mut s2::fmi2EventInfo = if b.byte() % 8 == 0 { null_mut() } else { &mut info };
-                ok2("fmi2NewDiscreteStates", timed("NewDiscreteStates", || fmu::fmi2NewDiscreteStates(c, p)));
+                let p: *mut s2::fmi2EventInfo = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut info
+                };
+                ok2(
+                    "fmi2NewDiscreteStates",
+                    timed("NewDiscreteStates", || fmu::fmi2NewDiscreteStates(c, p)),
+                );
             }
             35 => {
-                ok2("fmi2EnterContinuousTimeMode", timed("EnterContinuousTimeMode", || {
-                    fmu::fmi2EnterContinuousTimeMode(c)
-                }));
+                ok2(
+                    "fmi2EnterContinuousTimeMode",
+                    timed("EnterContinuousTimeMode", || {
+                        fmu::fmi2EnterContinuousTimeMode(c)
+                    }),
+                );
             }
             36 => {
                 let (mut e, mut t) = (0, 0);
-                let pe: *mut i32 = if b.byte() % 8 == 0 { null_mut() } else { &mut e };
-                ok2("fmi2CompletedIntegratorStep", timed("CompletedIntegratorStep", || {
-                    fmu::fmi2CompletedIntegratorStep(c, b.flag().into(), pe, &mut t)
-                }));
+                let pe: *mut i32 = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut e
+                };
+                ok2(
+                    "fmi2CompletedIntegratorStep",
+                    timed("CompletedIntegratorStep", || {
+                        fmu::fmi2CompletedIntegratorStep(c, b.flag().into(), pe, &mut t)
+                    }),
+                );
             }
             37 => {
-                ok2("fmi2SetTime", timed("SetTime", || fmu::fmi2SetTime(c, b.real())));
+                ok2(
+                    "fmi2SetTime",
+                    timed("SetTime", || fmu::fmi2SetTime(c, b.real())),
+                );
             }
             38 => {
                 let n = b.count(nx);
@@ -910,9 +1146,12 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     let i = usize::from(b.byte()) % x.buf.len();
                     x.buf[i] = b.real();
                 }
-                ok2("fmi2SetContinuousStates", timed("SetContinuousStates", || {
-                    fmu::fmi2SetContinuousStates(c, x.cptr(), n)
-                }));
+                ok2(
+                    "fmi2SetContinuousStates",
+                    timed("SetContinuousStates", || {
+                        fmu::fmi2SetContinuousStates(c, x.cptr(), n)
+                    }),
+                );
             }
             39 => {
                 let which = b.byte() % 4;
@@ -931,12 +1170,19 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
             }
             _ => {
                 let n = b.count(2);
-                let name = [c"logAll".as_ptr(), c"nonsense".as_ptr(), null()][usize::from(b.byte()) % 3];
+                let name =
+                    [c"logAll".as_ptr(), c"nonsense".as_ptr(), null()][usize::from(b.byte()) % 3];
                 let mut cats = Array::new(n, b.byte() % 8 == 0, name);
-                ok2("fmi2SetDebugLogging", timed("SetDebugLogging", || {
-                    fmu::fmi2SetDebugLogging(c, b.flag().into(), n, cats.cptr())
-                }));
-                let _ = (CStr::from_ptr(fmu::fmi2GetVersion()), CStr::from_ptr(fmu::fmi2GetTypesPlatform()));
+                ok2(
+                    "fmi2SetDebugLogging",
+                    timed("SetDebugLogging", || {
+                        fmu::fmi2SetDebugLogging(c, b.flag().into(), n, cats.cptr())
+                    }),
+                );
+                let _ = (
+                    CStr::from_ptr(fmu::fmi2GetVersion()),
+                    CStr::from_ptr(fmu::fmi2GetTypesPlatform()),
+                );
             }
         }
     }
@@ -950,16 +1196,28 @@ macro_rules! typed3 {
         let m = if $b.flag() { n } else { $b.count(n) };
         let mut x = Array::new(m, $b.byte() % 16 == 0, $fill);
         if $b.flag() {
-            ok3(stringify!($get), timed(stringify!($get), || fmu::$get($c, vr.cptr(), n, x.ptr(), m)));
+            ok3(
+                stringify!($get),
+                timed(stringify!($get), || fmu::$get($c, vr.cptr(), n, x.ptr(), m)),
+            );
         } else {
-            ok3(stringify!($set), timed(stringify!($set), || fmu::$set($c, vr.cptr(), n, x.cptr(), m)));
+            ok3(
+                stringify!($set),
+                timed(stringify!($set), || {
+                    fmu::$set($c, vr.cptr(), n, x.cptr(), m)
+                }),
+            );
         }
     }};
 }
 
 /// One FMI 3.0 call chosen by `op`.
 fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
-    let c = if b.byte() % 32 == 0 { other.unwrap_or(null_mut()) } else { slot.c };
+    let c = if b.byte() % 32 == 0 {
+        other.unwrap_or(null_mut())
+    } else {
+        slot.c
+    };
     let (nx, ni) = me_sizes();
     let nv = VARIABLES.len();
     // SAFETY: as in `call2`.
@@ -975,7 +1233,10 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 }
             }
             3 => {
-                if ok3("fmi3ExitInitializationMode", timed("exit", || fmu::fmi3ExitInitializationMode(c))) {
+                if ok3(
+                    "fmi3ExitInitializationMode",
+                    timed("exit", || fmu::fmi3ExitInitializationMode(c)),
+                ) {
                     let time_vr = nv as u32;
                     let mut t = 0.0;
                     if fmu::fmi3GetFloat64(c, &time_vr, 1, &mut t, 1) == 0 {
@@ -984,10 +1245,16 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 }
             }
             4 => {
-                ok3("fmi3EnterEventMode", timed("EnterEventMode", || fmu::fmi3EnterEventMode(c)));
+                ok3(
+                    "fmi3EnterEventMode",
+                    timed("EnterEventMode", || fmu::fmi3EnterEventMode(c)),
+                );
             }
             5 => {
-                ok3("fmi3Terminate", timed("Terminate", || fmu::fmi3Terminate(c)));
+                ok3(
+                    "fmi3Terminate",
+                    timed("Terminate", || fmu::fmi3Terminate(c)),
+                );
             }
             6 => {
                 if ok3("fmi3Reset", timed("Reset", || fmu::fmi3Reset(c))) && c == slot.c {
@@ -1000,11 +1267,17 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let mut vr = Array::new(n, b.byte() % 16 == 0, vr0);
                 let m = if b.flag() { n } else { b.count(n) };
                 let mut out = Array::new(m, b.byte() % 16 == 0, 0.0f64);
-                let s = timed("fmi3GetFloat64", || fmu::fmi3GetFloat64(c, vr.cptr(), n, out.ptr(), m));
+                let s = timed("fmi3GetFloat64", || {
+                    fmu::fmi3GetFloat64(c, vr.cptr(), n, out.ptr(), m)
+                });
                 if ok3("fmi3GetFloat64", s) && m <= 1 << 20 {
                     let def = VARIABLES.get(vr0 as usize);
                     let extra = vr0 as usize >= nv; // time and event indicators
-                    if extra || def.is_some_and(|d| matches!(d.causality, Causality::Output | Causality::Local)) {
+                    if extra
+                        || def.is_some_and(|d| {
+                            matches!(d.causality, Causality::Output | Causality::Local)
+                        })
+                    {
                         finite("fmi3GetFloat64", "value", &out.buf);
                     }
                 }
@@ -1014,9 +1287,21 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let m = if b.flag() { n } else { b.count(n) };
                 let mut x = Array::new(m, b.byte() % 16 == 0, b.real());
-                ok3("fmi3SetFloat64", timed("SetFloat64", || fmu::fmi3SetFloat64(c, vr.cptr(), n, x.cptr(), m)));
+                ok3(
+                    "fmi3SetFloat64",
+                    timed("SetFloat64", || {
+                        fmu::fmi3SetFloat64(c, vr.cptr(), n, x.cptr(), m)
+                    }),
+                );
             }
-            11 => typed3!(b, c, fmi3GetInt32, fmi3SetInt32, i32, [0, 1, -1, i32::MAX, i32::MIN][usize::from(b.byte()) % 5]),
+            11 => typed3!(
+                b,
+                c,
+                fmi3GetInt32,
+                fmi3SetInt32,
+                i32,
+                [0, 1, -1, i32::MAX, i32::MIN][usize::from(b.byte()) % 5]
+            ),
             12 => typed3!(b, c, fmi3GetBoolean, fmi3SetBoolean, bool, b.flag()),
             13 => match b.byte() % 9 {
                 0 => typed3!(b, c, fmi3GetFloat32, fmi3SetFloat32, f32, b.real() as f32),
@@ -1027,15 +1312,28 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 5 => typed3!(b, c, fmi3GetUInt32, fmi3SetUInt32, u32, 1),
                 6 => typed3!(b, c, fmi3GetInt64, fmi3SetInt64, i64, -1),
                 7 => typed3!(b, c, fmi3GetUInt64, fmi3SetUInt64, u64, 1),
-                _ => typed3!(b, c, fmi3GetString, fmi3SetString, *const c_char, c"x".as_ptr()),
+                _ => typed3!(
+                    b,
+                    c,
+                    fmi3GetString,
+                    fmi3SetString,
+                    *const c_char,
+                    c"x".as_ptr()
+                ),
             },
             14 => {
                 let n = b.count(1);
                 let mut vr = Array::new(n, b.byte() % 16 == 0, b.vr());
                 let mut sizes = Array::new(n, b.flag(), 0usize);
                 let mut vals = Array::new(n, b.flag(), null::<u8>());
-                ok3("fmi3GetBinary", fmu::fmi3GetBinary(c, vr.cptr(), n, sizes.ptr(), vals.ptr(), n));
-                ok3("fmi3SetBinary", fmu::fmi3SetBinary(c, vr.cptr(), n, sizes.cptr(), vals.cptr(), n));
+                ok3(
+                    "fmi3GetBinary",
+                    fmu::fmi3GetBinary(c, vr.cptr(), n, sizes.ptr(), vals.ptr(), n),
+                );
+                ok3(
+                    "fmi3SetBinary",
+                    fmu::fmi3SetBinary(c, vr.cptr(), n, sizes.cptr(), vals.cptr(), n),
+                );
             }
             15 => {
                 let n = b.count(1);
@@ -1048,46 +1346,111 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let v = vr.cptr();
                 ok3("fmi3GetClock", fmu::fmi3GetClock(c, v, n, f.ptr()));
                 ok3("fmi3SetClock", fmu::fmi3SetClock(c, v, n, f.cptr()));
-                ok3("fmi3GetIntervalDecimal", fmu::fmi3GetIntervalDecimal(c, v, n, d.ptr(), q.ptr()));
-                ok3("fmi3GetIntervalFraction", fmu::fmi3GetIntervalFraction(c, v, n, u.ptr(), u2.ptr(), q.ptr()));
-                ok3("fmi3GetShiftDecimal", fmu::fmi3GetShiftDecimal(c, v, n, d.ptr()));
-                ok3("fmi3GetShiftFraction", fmu::fmi3GetShiftFraction(c, v, n, u.ptr(), u2.ptr()));
-                ok3("fmi3SetIntervalDecimal", fmu::fmi3SetIntervalDecimal(c, v, n, d.cptr()));
-                ok3("fmi3SetIntervalFraction", fmu::fmi3SetIntervalFraction(c, v, n, u.cptr(), u2.cptr()));
-                ok3("fmi3SetShiftDecimal", fmu::fmi3SetShiftDecimal(c, v, n, d.cptr()));
-                ok3("fmi3SetShiftFraction", fmu::fmi3SetShiftFraction(c, v, n, u.cptr(), u2.cptr()));
-                ok3("fmi3ActivateModelPartition", fmu::fmi3ActivateModelPartition(c, b.vr(), b.real()));
-                ok3("fmi3EnterConfigurationMode", fmu::fmi3EnterConfigurationMode(c));
-                ok3("fmi3ExitConfigurationMode", fmu::fmi3ExitConfigurationMode(c));
-                ok3("fmi3EvaluateDiscreteStates", fmu::fmi3EvaluateDiscreteStates(c));
+                ok3(
+                    "fmi3GetIntervalDecimal",
+                    fmu::fmi3GetIntervalDecimal(c, v, n, d.ptr(), q.ptr()),
+                );
+                ok3(
+                    "fmi3GetIntervalFraction",
+                    fmu::fmi3GetIntervalFraction(c, v, n, u.ptr(), u2.ptr(), q.ptr()),
+                );
+                ok3(
+                    "fmi3GetShiftDecimal",
+                    fmu::fmi3GetShiftDecimal(c, v, n, d.ptr()),
+                );
+                ok3(
+                    "fmi3GetShiftFraction",
+                    fmu::fmi3GetShiftFraction(c, v, n, u.ptr(), u2.ptr()),
+                );
+                ok3(
+                    "fmi3SetIntervalDecimal",
+                    fmu::fmi3SetIntervalDecimal(c, v, n, d.cptr()),
+                );
+                ok3(
+                    "fmi3SetIntervalFraction",
+                    fmu::fmi3SetIntervalFraction(c, v, n, u.cptr(), u2.cptr()),
+                );
+                ok3(
+                    "fmi3SetShiftDecimal",
+                    fmu::fmi3SetShiftDecimal(c, v, n, d.cptr()),
+                );
+                ok3(
+                    "fmi3SetShiftFraction",
+                    fmu::fmi3SetShiftFraction(c, v, n, u.cptr(), u2.cptr()),
+                );
+                ok3(
+                    "fmi3ActivateModelPartition",
+                    fmu::fmi3ActivateModelPartition(c, b.vr(), b.real()),
+                );
+                ok3(
+                    "fmi3EnterConfigurationMode",
+                    fmu::fmi3EnterConfigurationMode(c),
+                );
+                ok3(
+                    "fmi3ExitConfigurationMode",
+                    fmu::fmi3ExitConfigurationMode(c),
+                );
+                ok3(
+                    "fmi3EvaluateDiscreteStates",
+                    fmu::fmi3EvaluateDiscreteStates(c),
+                );
             }
             16 | 17 => {
                 let vr = b.vr();
                 let mut n = 0usize;
-                let p: *mut usize = if b.byte() % 8 == 0 { null_mut() } else { &mut n };
-                let _ = ok3("fmi3GetNumberOfVariableDependencies", timed("deps", || {
-                    fmu::fmi3GetNumberOfVariableDependencies(c, vr, p)
-                }));
+                let p: *mut usize = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut n
+                };
+                let _ = ok3(
+                    "fmi3GetNumberOfVariableDependencies",
+                    timed("deps", || {
+                        fmu::fmi3GetNumberOfVariableDependencies(c, vr, p)
+                    }),
+                );
                 let m = if b.flag() { n } else { b.count(n) };
                 let null = b.byte() % 8 == 0;
                 let mut di = Array::new(m, null, 0usize);
                 let mut ind = Array::new(m, false, 0u32);
                 let mut ii = Array::new(m, false, 0usize);
                 let mut k = Array::new(m, false, 0u32);
-                ok3("fmi3GetVariableDependencies", timed("GetVariableDependencies", || {
-                    fmu::fmi3GetVariableDependencies(c, vr, di.ptr(), ind.ptr(), ii.ptr(), k.ptr(), m)
-                }));
+                ok3(
+                    "fmi3GetVariableDependencies",
+                    timed("GetVariableDependencies", || {
+                        fmu::fmi3GetVariableDependencies(
+                            c,
+                            vr,
+                            di.ptr(),
+                            ind.ptr(),
+                            ii.ptr(),
+                            k.ptr(),
+                            m,
+                        )
+                    }),
+                );
             }
             18 => {
                 let mut h = handle(b, slot);
-                let p: *mut *mut c_void = if b.byte() % 8 == 0 { null_mut() } else { &mut h };
-                if ok3("fmi3GetFMUState", timed("GetFMUState", || fmu::fmi3GetFMUState(c, p))) && !h.is_null() {
+                let p: *mut *mut c_void = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut h
+                };
+                if ok3(
+                    "fmi3GetFMUState",
+                    timed("GetFMUState", || fmu::fmi3GetFMUState(c, p)),
+                ) && !h.is_null()
+                {
                     slot.states.push(h);
                 }
             }
             19 => {
                 let h = handle(b, slot);
-                if ok3("fmi3SetFMUState", timed("SetFMUState", || fmu::fmi3SetFMUState(c, h))) {
+                if ok3(
+                    "fmi3SetFMUState",
+                    timed("SetFMUState", || fmu::fmi3SetFMUState(c, h)),
+                ) {
                     let time_vr = nv as u32;
                     let mut t = 0.0;
                     if fmu::fmi3GetFloat64(c, &time_vr, 1, &mut t, 1) == 0 {
@@ -1097,27 +1460,50 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
             }
             20 => {
                 let mut h = handle(b, slot);
-                let p: *mut *mut c_void = if b.byte() % 8 == 0 { null_mut() } else { &mut h };
-                ok3("fmi3FreeFMUState", timed("FreeFMUState", || fmu::fmi3FreeFMUState(c, p)));
+                let p: *mut *mut c_void = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut h
+                };
+                ok3(
+                    "fmi3FreeFMUState",
+                    timed("FreeFMUState", || fmu::fmi3FreeFMUState(c, p)),
+                );
             }
             21 | 22 => {
                 let h = handle(b, slot);
                 let mut n = 0usize;
-                let p: *mut usize = if b.byte() % 8 == 0 { null_mut() } else { &mut n };
-                let _ = ok3("size", timed("SerializedFMUStateSize", || fmu::fmi3SerializedFMUStateSize(c, h, p)));
+                let p: *mut usize = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut n
+                };
+                let _ = ok3(
+                    "size",
+                    timed("SerializedFMUStateSize", || {
+                        fmu::fmi3SerializedFMUStateSize(c, h, p)
+                    }),
+                );
                 let m = if b.flag() { n } else { b.count(n) };
                 let mut out = Array::new(m, b.byte() % 16 == 0, 0u8);
-                if ok3("fmi3SerializeFMUState", timed("Serialize", || fmu::fmi3SerializeFMUState(c, h, out.ptr(), m)))
-                    && m <= 1 << 20
+                if ok3(
+                    "fmi3SerializeFMUState",
+                    timed("Serialize", || {
+                        fmu::fmi3SerializeFMUState(c, h, out.ptr(), m)
+                    }),
+                ) && m <= 1 << 20
                 {
                     if b.flag() && !out.buf.is_empty() {
                         let i = usize::from(b.byte()) % out.buf.len();
                         out.buf[i] ^= 1 << (b.byte() % 8);
                     }
                     let mut h2: *mut c_void = null_mut();
-                    if ok3("fmi3DeserializeFMUState", timed("Deserialize", || {
-                        fmu::fmi3DeserializeFMUState(c, out.cptr(), m, &mut h2)
-                    })) {
+                    if ok3(
+                        "fmi3DeserializeFMUState",
+                        timed("Deserialize", || {
+                            fmu::fmi3DeserializeFMUState(c, out.cptr(), m, &mut h2)
+                        }),
+                    ) {
                         slot.states.push(h2);
                     }
                 }
@@ -1126,20 +1512,45 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let m = b.count(64);
                 let mut bytes = Array::new(m, b.byte() % 16 == 0, b.byte());
                 let mut h2 = handle(b, slot);
-                ok3("fmi3DeserializeFMUState", timed("Deserialize", || {
-                    fmu::fmi3DeserializeFMUState(c, bytes.cptr(), m, &mut h2)
-                }));
+                ok3(
+                    "fmi3DeserializeFMUState",
+                    timed("Deserialize", || {
+                        fmu::fmi3DeserializeFMUState(c, bytes.cptr(), m, &mut h2)
+                    }),
+                );
             }
             24 => {
                 let n = b.count(1);
                 let mut v = Array::new(n, b.flag(), 0u32);
                 let mut d = Array::new(n, b.flag(), 0.0f64);
-                ok3("fmi3GetDirectionalDerivative", fmu::fmi3GetDirectionalDerivative(
-                    c, v.cptr(), n, v.cptr(), n, d.cptr(), n, d.ptr(), n,
-                ));
-                ok3("fmi3GetAdjointDerivative", fmu::fmi3GetAdjointDerivative(
-                    c, v.cptr(), n, v.cptr(), n, d.cptr(), n, d.ptr(), n,
-                ));
+                ok3(
+                    "fmi3GetDirectionalDerivative",
+                    fmu::fmi3GetDirectionalDerivative(
+                        c,
+                        v.cptr(),
+                        n,
+                        v.cptr(),
+                        n,
+                        d.cptr(),
+                        n,
+                        d.ptr(),
+                        n,
+                    ),
+                );
+                ok3(
+                    "fmi3GetAdjointDerivative",
+                    fmu::fmi3GetAdjointDerivative(
+                        c,
+                        v.cptr(),
+                        n,
+                        v.cptr(),
+                        n,
+                        d.cptr(),
+                        n,
+                        d.ptr(),
+                        n,
+                    ),
+                );
             }
             25 => {
                 let n = b.count(1);
@@ -1147,9 +1558,12 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let mut order = Array::new(n, b.byte() % 16 == 0, i32::from(b.byte() % 4) - 1);
                 let m = if b.flag() { n } else { b.count(n) };
                 let mut x = Array::new(m, b.byte() % 16 == 0, 0.0);
-                if ok3("fmi3GetOutputDerivatives", timed("GetOutputDerivatives", || {
-                    fmu::fmi3GetOutputDerivatives(c, vr.cptr(), n, order.cptr(), x.ptr(), m)
-                })) && m <= 1 << 20
+                if ok3(
+                    "fmi3GetOutputDerivatives",
+                    timed("GetOutputDerivatives", || {
+                        fmu::fmi3GetOutputDerivatives(c, vr.cptr(), n, order.cptr(), x.ptr(), m)
+                    }),
+                ) && m <= 1 << 20
                 {
                     finite("fmi3GetOutputDerivatives", "derivative", &x.buf);
                 }
@@ -1158,12 +1572,19 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let t = step_start(b, slot);
                 let h = b.real();
                 let (mut e, mut term, mut early, mut last) = (false, false, false, 0.0);
-                let pl: *mut f64 = if b.byte() % 16 == 0 { null_mut() } else { &mut last };
+                let pl: *mut f64 = if b.byte() % 16 == 0 {
+                    null_mut()
+                } else {
+                    &mut last
+                };
                 let s = timed("fmi3DoStep", || {
                     fmu::fmi3DoStep(c, t, h, b.flag(), &mut e, &mut term, &mut early, pl)
                 });
                 if ok3("fmi3DoStep", s) && c == slot.c {
-                    assert!(last.is_finite(), "fmi3DoStep returned OK with lastSuccessfulTime {last}");
+                    assert!(
+                        last.is_finite(),
+                        "fmi3DoStep returned OK with lastSuccessfulTime {last}"
+                    );
                     slot.time = last;
                     check_outputs(slot, "fmi3GetFloat64 after a step");
                 }
@@ -1173,27 +1594,43 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let mut next = 0.0;
                 let [a, b2, c2, d2, e2] = &mut f;
                 let p: *mut bool = if b.byte() % 8 == 0 { null_mut() } else { a };
-                if ok3("fmi3UpdateDiscreteStates", timed("UpdateDiscreteStates", || {
-                    fmu::fmi3UpdateDiscreteStates(c, p, b2, c2, d2, e2, &mut next)
-                })) && *e2
+                if ok3(
+                    "fmi3UpdateDiscreteStates",
+                    timed("UpdateDiscreteStates", || {
+                        fmu::fmi3UpdateDiscreteStates(c, p, b2, c2, d2, e2, &mut next)
+                    }),
+                ) && *e2
                 {
                     assert!(next.is_finite(), "nextEventTime {next} after OK");
                 }
             }
             32 => {
-                ok3("fmi3EnterContinuousTimeMode", timed("EnterContinuousTimeMode", || {
-                    fmu::fmi3EnterContinuousTimeMode(c)
-                }));
+                ok3(
+                    "fmi3EnterContinuousTimeMode",
+                    timed("EnterContinuousTimeMode", || {
+                        fmu::fmi3EnterContinuousTimeMode(c)
+                    }),
+                );
             }
             33 => {
                 let (mut e, mut t) = (false, false);
-                let pe: *mut bool = if b.byte() % 8 == 0 { null_mut() } else { &mut e };
-                ok3("fmi3CompletedIntegratorStep", timed("CompletedIntegratorStep", || {
-                    fmu::fmi3CompletedIntegratorStep(c, b.flag(), pe, &mut t)
-                }));
+                let pe: *mut bool = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut e
+                };
+                ok3(
+                    "fmi3CompletedIntegratorStep",
+                    timed("CompletedIntegratorStep", || {
+                        fmu::fmi3CompletedIntegratorStep(c, b.flag(), pe, &mut t)
+                    }),
+                );
             }
             34 => {
-                ok3("fmi3SetTime", timed("SetTime", || fmu::fmi3SetTime(c, b.real())));
+                ok3(
+                    "fmi3SetTime",
+                    timed("SetTime", || fmu::fmi3SetTime(c, b.real())),
+                );
             }
             35 => {
                 let n = b.count(nx);
@@ -1202,9 +1639,12 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     let i = usize::from(b.byte()) % x.buf.len();
                     x.buf[i] = b.real();
                 }
-                ok3("fmi3SetContinuousStates", timed("SetContinuousStates", || {
-                    fmu::fmi3SetContinuousStates(c, x.cptr(), n)
-                }));
+                ok3(
+                    "fmi3SetContinuousStates",
+                    timed("SetContinuousStates", || {
+                        fmu::fmi3SetContinuousStates(c, x.cptr(), n)
+                    }),
+                );
             }
             36 | 37 => {
                 let which = b.byte() % 4;
@@ -1223,20 +1663,37 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
             }
             38 => {
                 let mut n = 0usize;
-                let p: *mut usize = if b.byte() % 8 == 0 { null_mut() } else { &mut n };
-                ok3("fmi3GetNumberOfEventIndicators", fmu::fmi3GetNumberOfEventIndicators(c, p));
-                ok3("fmi3GetNumberOfContinuousStates", fmu::fmi3GetNumberOfContinuousStates(c, p));
+                let p: *mut usize = if b.byte() % 8 == 0 {
+                    null_mut()
+                } else {
+                    &mut n
+                };
+                ok3(
+                    "fmi3GetNumberOfEventIndicators",
+                    fmu::fmi3GetNumberOfEventIndicators(c, p),
+                );
+                ok3(
+                    "fmi3GetNumberOfContinuousStates",
+                    fmu::fmi3GetNumberOfContinuousStates(c, p),
+                );
             }
             39 => {
-                ok3("fmi3EnterStepMode", timed("EnterStepMode", || fmu::fmi3EnterStepMode(c)));
+                ok3(
+                    "fmi3EnterStepMode",
+                    timed("EnterStepMode", || fmu::fmi3EnterStepMode(c)),
+                );
             }
             _ => {
                 let n = b.count(2);
-                let name = [c"logAll".as_ptr(), c"nonsense".as_ptr(), null()][usize::from(b.byte()) % 3];
+                let name =
+                    [c"logAll".as_ptr(), c"nonsense".as_ptr(), null()][usize::from(b.byte()) % 3];
                 let mut cats = Array::new(n, b.byte() % 8 == 0, name);
-                ok3("fmi3SetDebugLogging", timed("SetDebugLogging", || {
-                    fmu::fmi3SetDebugLogging(c, b.flag(), n, cats.cptr())
-                }));
+                ok3(
+                    "fmi3SetDebugLogging",
+                    timed("SetDebugLogging", || {
+                        fmu::fmi3SetDebugLogging(c, b.flag(), n, cats.cptr())
+                    }),
+                );
                 let _ = CStr::from_ptr(fmu::fmi3GetVersion());
             }
         }
@@ -1251,7 +1708,11 @@ pub fn serialized(slot: &Slot) -> Option<Vec<u8>> {
     let mut n = 0usize;
     // SAFETY: valid pointers and sizes; a live instance.
     unsafe {
-        let s = if fmi3 { fmu::fmi3GetFMUState(c, &mut h) } else { fmu::fmi2GetFMUstate(c, &mut h) };
+        let s = if fmi3 {
+            fmu::fmi3GetFMUState(c, &mut h)
+        } else {
+            fmu::fmi2GetFMUstate(c, &mut h)
+        };
         if s != 0 {
             return None;
         }
@@ -1267,5 +1728,29 @@ pub fn serialized(slot: &Slot) -> Option<Vec<u8>> {
             fmu::fmi2SerializeFMUstate(c, h, bytes.as_mut_ptr().cast(), n)
         };
         (s == 0).then_some(bytes)
+    }
+}
+
+/// Why the model refuses the model part of a serialized state (a diagnostic for the
+/// round-trip oracle; the FMI 2.0 instances here have no logger).
+fn why_refused(buf: &[u8]) -> String {
+    use fmi_layer::Model;
+    let u32_at = |at: usize| {
+        buf.get(at..at + 4)
+            .map_or(0, |b| u32::from_le_bytes(b.try_into().unwrap()) as usize)
+    };
+    let mut at = 32 + u32_at(28) + 2 + 24 + 18 + 1;
+    let n = u32_at(at);
+    at += 4 + 9 * n;
+    at += 4 + 16 * u32_at(at);
+    match buf.get(at) {
+        Some(1) => match buf.get(at + 9..) {
+            Some(model) => match fmu::model::TramcarBrake::deserialize(model) {
+                Ok(_) => "the model part is accepted (the wrapper is refused)".into(),
+                Err(e) => e.0,
+            },
+            None => "truncated".into(),
+        },
+        _ => "no model part".into(),
     }
 }

@@ -418,7 +418,15 @@ impl Arrest {
         if r.is_ok() {
             // what a caller reads must be finite (a run of absurd states overflows): refused
             // here, where the run can be put back at no cost
-            if let Some((name, value)) = self.report().first_non_finite() {
+            let rec = &self.rec;
+            let records = [
+                ("records.maxPosition", rec.max_position),
+                ("records.impactPosition", rec.impact_position),
+                ("records.impactLoss", rec.impact_loss),
+                ("records.eventLosses", rec.event_losses),
+            ];
+            let bad = records.into_iter().find(|(_, x)| !x.is_finite());
+            if let Some((name, value)) = bad.or_else(|| self.report().first_non_finite()) {
                 r = Err(SimError::NonFinite {
                     t: self.t,
                     name,

@@ -226,18 +226,7 @@ impl Arrest {
             .0;
         }
         // what the outputs are computed from must give finite numbers
-        let o = run.outputs();
-        let e = run.energy();
-        let report = [
-            ("peakRopeForce", o.peak_rope_force),
-            ("peakDeceleration", o.peak_deceleration),
-            ("brakingDistance", o.braking_distance),
-            ("position", o.position),
-            ("velocity", o.velocity),
-            ("energy", e.input()),
-            ("energy residual", e.residual()),
-        ];
-        if let Some((name, x)) = report.iter().find(|(_, x)| !x.is_finite()) {
+        if let Some((name, x)) = run.report().first_non_finite() {
             return Err(format!(
                 "snapshot gives a non-finite {name} ({x}): no run can be in this state"
             ));
@@ -257,15 +246,8 @@ impl Arrest {
     }
 }
 
-/// The largest magnitude a state, derivative, record or dense-output number of a real run
-/// can have (metres, m/s, kelvin, joules, newtons and their rates; a run of the allowed
-/// parameters stays many orders below): a larger one is refused, so that no product or square
-/// of restored numbers overflows to infinity.
-pub const MAX_MAGNITUDE: f64 = 1e15;
-
 /// The invariants every run keeps between two calls, checked on a restored run (its fields
-/// set from the bytes): every number finite (and within [`MAX_MAGNITUDE`] where it is not a
-/// time), times ordered, step sizes in their range, counters bounded, the records consistent
+/// set from the bytes): every number finite, times ordered, step sizes in their range, counters bounded, the records consistent
 /// with the phase, a pending segment well formed around the current time.
 fn check_restored(run: &Arrest) -> Result<(), String> {
     let it = &run.integ;
@@ -278,15 +260,10 @@ fn check_restored(run: &Arrest) -> Result<(), String> {
             ))
         }
     };
-    let bounded = |name: &str, x: f64| -> Result<(), String> {
-        if x.is_finite() && x.abs() <= MAX_MAGNITUDE {
-            Ok(())
-        } else {
-            Err(format!(
-                "snapshot field {name} = {x} is not a finite number of magnitude <= {MAX_MAGNITUDE:e}"
-            ))
-        }
-    };
+    // (no bound on the magnitude: a step from an odd but valid state can make any finite
+    // number, and the FMU must accept every state it produces; what would overflow is caught
+    // by the finite report below and by the step itself, `SimError::NonFinite`)
+    let bounded = finite;
     let all = |name: &str, xs: &[f64]| -> Result<(), String> {
         for (i, &x) in xs.iter().enumerate() {
             bounded(&format!("{name}[{i}]"), x)?;
@@ -542,6 +519,15 @@ mod tests {
         refused(&b, "records.total_events");
         let mut b = a.clone();
         b.seg.y0[STRETCH] = 4.8e305;
+        refused(&b, "segment.y1 is not the end of its closed-form flow");
+        // and where no other invariant catches it, through the outputs it gives
+        let mut b = a.clone();
+        b.pending = false;
+        b.integ.t = b.t;
+        b.integ.y[STRETCH] = 4.8e305;
+        refused(&b, "snapshot gives a non-finite");
+        let mut b = a.clone();
+        b.seg.y0[STRETCH] = f64::INFINITY;
         refused(&b, "segment.y0");
         let mut b = a.clone();
         b.integ.h = 0.0;

@@ -3,7 +3,6 @@
 //! early return, to the first model event in it.
 
 use super::*;
-use crate::model::ModelError;
 
 /// Where a step ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,20 +67,14 @@ impl<M: Model, S: Standard> Instance<M, S> {
                 format!("{call}: event in the step from t = {now} to {t_end}: {what}")
             })
         };
-        // A value the model could not compute finitely fails the step like a model error
-        // (the model itself refuses such steps where it can, leaving itself unchanged; this
-        // check is the layer's net for any model: the values and time stay the old ones and
-        // the instance goes into the error state, from which only restoring a state or a
-        // reset, which replace the model, lead on).
+        // (A model refuses a step whose values it cannot compute finitely, leaving itself
+        // unchanged: `Model::do_step`. The layer does not scan the values after every step:
+        // that is a quarter of the time of a step inside the model's pending piece.)
         let result = if early_return {
             model.do_step_to_event(&mut values, t_end, &mut event)
         } else {
             model.do_step(&mut values, t_end, &mut event).map(|()| None)
-        }
-        .and_then(|end| match variables::non_finite(M::VARIABLES, &values) {
-            Some(why) => Err(ModelError(why)),
-            None => Ok(end),
-        });
+        };
         match result {
             Ok(None) => {
                 self.now.values = values;
