@@ -102,7 +102,8 @@ pub trait Model: Clone + Send + 'static {
     /// Advance from the model's current time to `t_end` (> current time), reading the inputs
     /// from `values` and writing the outputs at `t_end` into `values`.
     /// `event` is called once per model event with a short message (for the logEvents category).
-    /// On error the model must be unchanged.
+    /// On error the model must be unchanged. A step whose outputs or locals would not be
+    /// finite numbers must fail (the layer returns what `values` holds with status OK).
     fn do_step(
         &mut self,
         values: &mut Values,
@@ -212,4 +213,12 @@ pub trait Model: Clone + Send + 'static {
     fn serialize(&self, out: &mut Vec<u8>);
     /// Inverse of `serialize`; refuses malformed bytes.
     fn deserialize(bytes: &[u8]) -> Result<Self, ModelError>;
+    /// Whether a deserialized model fits the FMU state around it: `time` is the instance's
+    /// time (Co-Simulation: the last communication point; Model Exchange: the model's time)
+    /// and `start_time` the experiment's. A model that keeps its own clock refuses a state
+    /// whose clock disagrees (no run could produce it). Default: nothing to check.
+    fn check_restored(&self, time: f64, start_time: f64) -> Result<(), ModelError> {
+        let _ = (time, start_time);
+        Ok(())
+    }
 }

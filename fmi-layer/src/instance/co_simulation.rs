@@ -67,6 +67,9 @@ impl<M: Model, S: Standard> Instance<M, S> {
                 format!("{call}: event in the step from t = {now} to {t_end}: {what}")
             })
         };
+        // (A model refuses a step whose values it cannot compute finitely, leaving itself
+        // unchanged: `Model::do_step`. The layer does not scan the values after every step:
+        // that is a quarter of the time of a step inside the model's pending piece.)
         let result = if early_return {
             model.do_step_to_event(&mut values, t_end, &mut event)
         } else {
