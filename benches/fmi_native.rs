@@ -5,7 +5,8 @@
 //!
 //! `cargo bench` builds the library in the bench (= release) profile, so
 //! target/release/libtramcar_brake.so is the one just built; TRAMCAR_SO=/path/to/lib.so
-//! overrides it (e.g. the binary unpacked from target/fmu/TramcarBrake.fmu).
+//! overrides it (e.g. the binary unpacked from target/fmu/TramcarBrake.fmu), and TRAMCAR_GUID
+//! gives that library's GUID when it is another build's (an A/B of two builds).
 //!
 //! What it reports (medians over repeated 10 s default arrests):
 //! - fmi2DoStep at h = 1e-3 s and 1e-2 s: median of the per-run mean time per call, and the
@@ -125,7 +126,9 @@ impl<'a, 'l> Instance<'a, 'l> {
             component_environment: std::ptr::null_mut(),
         });
         let name = CString::new("bench").unwrap();
-        let guid = CString::new(GUID).unwrap();
+        // TRAMCAR_GUID: the GUID of another build's library (an A/B against TRAMCAR_SO)
+        let guid =
+            CString::new(std::env::var("TRAMCAR_GUID").unwrap_or_else(|_| GUID.into())).unwrap();
         let resources = CString::new("file:///tmp/").unwrap();
         // SAFETY: valid NUL-terminated strings and callbacks that outlive the instance.
         let c = unsafe {
