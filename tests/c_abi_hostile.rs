@@ -44,12 +44,20 @@ fn computed() -> Vec<u32> {
 #[test]
 fn fmi3_variable_dependencies_with_a_count_beyond_the_fmus_own_is_refused_with_a_message() {
     let mut f = Fmu3::new(Kind::CS);
-    let dependent = vr::BRAKING_DISTANCE;
-    let mut n = 0usize;
-    // SAFETY: a live instance, a writable count.
-    let s = unsafe { lib3().fmi3GetNumberOfVariableDependencies(f.c, dependent, &mut n) };
-    assert_eq!(s, OK);
-    assert!(n > 0);
+    // the unknown with the most dependencies (their lists are exact, and many are empty;
+    // a variable that is no unknown of the ModelStructure is refused, and skipped here)
+    let (dependent, n) = VARIABLES
+        .iter()
+        .filter_map(|v| {
+            let mut n = 0usize;
+            // SAFETY: a live instance, a writable count.
+            let s = unsafe { lib3().fmi3GetNumberOfVariableDependencies(f.c, v.vr, &mut n) };
+            (s == OK).then_some((v.vr, n))
+        })
+        .max_by_key(|&(_, n)| n)
+        .expect("the FMU has unknowns");
+    f.new_errors();
+    assert!(n > 0, "no variable of the FMI 3.0 CS FMU has a dependency");
     for bad in [usize::MAX, usize::MAX / 8, isize::MAX as usize, n + 1] {
         let (mut di, mut ind, mut ii, mut k) = ([0usize; 4], [0u32; 4], [0usize; 4], [0u32; 4]);
         // SAFETY: non-NULL arrays; the FMU must refuse the count before it touches them

@@ -413,6 +413,15 @@ impl Arrest {
             self.t = t;
             return Ok(None);
         }
+        // At rest nothing moves and nothing is recorded (`rest_until` changes only the
+        // integrator's clock and step size): no copy and no check of the report, which were
+        // finite after the last call or restore and are the same numbers now. This is the
+        // path of every step after the arrest (nine tenths of a default 10 s run).
+        if !self.pending && self.integ.t < t && self.at_rest() {
+            self.rest_until(t);
+            self.t = t;
+            return Ok(None);
+        }
         let saved = self.clone();
         let mut r = self.advance_inner(t, stop_at_milestones, event);
         if r.is_ok() {
