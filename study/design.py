@@ -147,7 +147,9 @@ def config_from_dict(raw: dict, nominal: dict) -> DesignConfig:
         for i, row in enumerate(ropes):
             if "name" not in row:
                 raise ValueError(f"[[ropes]] row {i + 1} needs a name")
-            extra = set(row) - {"name"}
+            # in the catalogue's own order (a set's order would change with PYTHONHASHSEED, and
+            # with it the columns of designs.csv and the lines of best.toml)
+            extra = [k for k in row if k != "name"]
             for k in extra:
                 param("ropes", k)
                 if k in discrete or k in continuous:

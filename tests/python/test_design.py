@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import subprocess
 import sys
 
 import numpy as np
@@ -318,3 +320,24 @@ def test_a_design_that_fails_the_finer_envelope_gives_way_to_the_next_best(fmu_p
     assert s["chosen"]["worst"]["braking_distance_max"]["car"]["tramcar.mass"] == 4200.0
     assert s["chosen"]["margins"]["braking_distance_max"] >= 0
     assert "fails braking_distance_max" in (out / "report.md").read_text()
+
+
+def test_the_rope_catalogue_keeps_its_order_whatever_the_hash_seed(fmu_path):
+    # The [[ropes]] parameters were once collected in a set, so the columns of designs.csv and the
+    # lines of best.toml changed with PYTHONHASHSEED (a regenerated result that differs in order
+    # only). Each seed here is a fresh interpreter: the order must be the catalogue's own.
+    code = (
+        "import sys, json; sys.path.insert(0, sys.argv[1]); import design; "
+        "from tramcar_runs import start_values_of; "
+        "cfg = design.load_config(sys.argv[1] + '/design_example_6t.toml', start_values_of(sys.argv[2])); "
+        "print(json.dumps([list(r) for r in cfg.discrete[design.ROPE]]))"
+    )
+    orders = set()
+    for seed in ("0", "1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        out = subprocess.run([sys.executable, "-c", code, str(STUDY), str(fmu_path)], env=env,
+                             capture_output=True, text=True, check=True).stdout
+        orders.add(out.strip())
+    assert len(orders) == 1, orders
+    rows = json.loads(orders.pop())
+    assert rows[0] == ["name", "rope.axialStiffness", "rope.breakingForce", "rope.linearDensity"]
