@@ -313,6 +313,10 @@ impl Model for TramcarBrake {
         Ok(())
     }
 
+    fn current_values(&self, values: &mut Values) {
+        write_run(values, &self.run);
+    }
+
     fn serialize(&self, out: &mut Vec<u8>) {
         out.extend_from_slice(&self.start_time.to_le_bytes());
         out.extend_from_slice(&self.force_slope.to_le_bytes());

@@ -789,9 +789,16 @@ def write_outputs(args, cfg, nominal, fmu, out, ev, cars, fine_cars, results, ch
     elif (out / "best.toml").exists():
         (out / "best.toml").unlink()
     least = None
-    if not chosen:
-        if designs.size:
-            k = designs["min_relative_margin"].fillna(-np.inf).idxmax()
+    if not chosen and designs.size:
+        # The design that misses least: on the coarse envelope when nothing met it there; when
+        # designs met it there but failed the finer envelope, among the finer envelope's rows
+        # (a coarse row would be a design that misses nothing). When the designs failed only the
+        # reliability check there is none: the re-check table says it all.
+        pool = designs[designs["envelope"] == "coarse"]
+        if pool["feasible"].any():
+            pool = designs[(designs["envelope"] == "fine") & ~designs["feasible"].astype(bool)]
+        if len(pool):
+            k = pool["min_relative_margin"].fillna(-np.inf).idxmax()
             least = designs.loc[k].to_dict()
     if not args.no_figures:
         if cfg.continuous:
@@ -948,8 +955,16 @@ def write_report(path: Path, args, cfg: DesignConfig, s: dict, chosen, nominal) 
             L += [f"Designs meet every limit on the finer envelope, but none of the {len(rejected)} checked meets "
                   f"P(any failure) ≤ {cfg.reliability['p_max']:g} (table below): widen the window (another "
                   "choice, a wider range) or tighten the tolerances.", ""]
+        elif s["fine_checks"]:
+            L += [f"Designs meet every limit on the envelope, but none of the {len(s['fine_checks'])} re-checked "
+                  "meets them on the finer envelope (table below): a car between the envelope's points is "
+                  "worse than its corners. Give the envelope more points, or widen the window.", ""]
         else:
             L.append("No design of the search space meets every limit for every car of the envelope.")
+            if len(cont) > 1:
+                L.append(f"(Which limits conflict is read from the scan of one continuous variable; with "
+                         f"{len(cont)} searched together by differential evolution, only the least-violating "
+                         "design below is known: fix all but one of them to see the conflicts.)")
         for c in s.get("conflicts", []):
             who = " and ".join(_fmt_car(x) for x in c["cars"])
             amounts = ", ".join(f"{k} by {-v:.4g} {LIMITS[k][2] if k in LIMITS else 'car(s)'}"

@@ -13,9 +13,9 @@ one fmi2DoStep per run).
 DIR/samples.csv, DIR/distributions.png, DIR/convergence.png, DIR/convergence.csv, DIR/report.md,
 DIR/summary.json. --method form / sorm / is / subset (OpenTURNS, small probabilities) writes
 DIR/probabilities.csv (with the columns method, cov, runs, beta), DIR/design_points.csv and
-DIR/importance.png (form, sorm, is), DIR/convergence.csv and DIR/convergence.png (is, subset),
-DIR/report.md, DIR/summary.json. With --sobol also DIR/sobol.csv, DIR/morris.csv, DIR/sobol.png.
-See study/README.md.
+DIR/importance.png (form, sorm, is), DIR/convergence.csv and DIR/convergence.png (is, subset; with
+form and sorm those of any_failure, which is by subset), DIR/report.md, DIR/summary.json. With
+--sobol also DIR/sobol.csv, DIR/morris.csv, DIR/sobol.png. See study/README.md.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ import pandas as pd  # noqa: E402
 import tramcar_analysis as an  # noqa: E402
 import tramcar_figures as figs  # noqa: E402
 import tramcar_reliability as rel  # noqa: E402
-from tramcar_rare import ASSUMPTIONS, COLUMNS, METHODS  # noqa: E402
+from tramcar_rare import ASSUMPTIONS, COLUMNS, METHODS, mc_trust  # noqa: E402
 from tramcar_runs import run_final, start_values_of  # noqa: E402
 
 REPO = HERE.parent
@@ -192,6 +192,8 @@ def run(args) -> dict:
         "samples": args.samples, "seed": args.seed, "runs_seconds": t_runs,
         "backend": f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers} local worker(s)",
         "probabilities": {r.failure_mode: [r.probability, r.ci_low, r.ci_high] for r in probs.itertuples()},
+        "trust": {r.failure_mode: mc_trust(int(flags[r.failure_mode].sum()), len(flags), r.ci_high)
+                  for r in probs.itertuples()},
     }
     if sens:
         summary.update({k: v for k, v in sens.items() if not isinstance(v, pd.DataFrame)})
@@ -297,10 +299,12 @@ def write_report(path: Path, args, config: rel.Config, probs, flags, sens, t_run
              "| input | distribution |", "|---|---|"]
     lines += _inputs_table(config)
     lines += ["", f"## Failure probabilities ({pct} % intervals, {config.ci_method})", "",
-              "| failure mode | criterion | failures | probability | interval |", "|---|---|---|---|---|"]
+              "| failure mode | criterion | failures | probability | interval | trusted |",
+              "|---|---|---|---|---|---|"]
     for r in probs.itertuples():
-        lines.append(f"| {r.failure_mode} | {texts.get(r.failure_mode, '')} | {int(flags[r.failure_mode].sum())} | "
-                     f"{r.probability:.4g} | {r.ci_low:.3g} – {r.ci_high:.3g} |")
+        k = int(flags[r.failure_mode].sum())
+        lines.append(f"| {r.failure_mode} | {texts.get(r.failure_mode, '')} | {k} | "
+                     f"{r.probability:.4g} | {r.ci_low:.3g} – {r.ci_high:.3g} | {mc_trust(k, len(flags), r.ci_high)} |")
     lines += ["", "![distributions](distributions.png)", "", "![convergence](convergence.png)", ""]
     if sens:
         s = sens["sobol"]

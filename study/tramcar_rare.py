@@ -274,14 +274,28 @@ PILOT = 200  # crude Monte-Carlo runs shared by all modes, to check FORM's / SOR
 PILOT_ALPHA = 1e-3  # a method's probability is flagged when the pilot's failure count is this unlikely under it
 
 
-def _pilot_check(row, pilot: pd.DataFrame | None):
+def _pilot_check(row, pilot: pd.DataFrame | None, confidence: float = 0.95):
     """Flag a form / sorm / is estimate that a small crude Monte Carlo contradicts (a design point
     that misses the failure domain, e.g. where a margin jumps): the pilot's failure count must not be
     less likely than PILOT_ALPHA on either side under the method's probability."""
-    if pilot is None or row["failure_mode"] not in pilot.columns or not math.isfinite(row["probability"]):
+    if pilot is None or row["failure_mode"] not in pilot.columns:
         return row
     n = len(pilot)
     k = int((pilot[row["failure_mode"]] < 0).sum())
+    if not math.isfinite(row["probability"]):
+        # No design point (no limit-state boundary was found). Where every pilot run fails, the
+        # failure domain covers the sampled inputs: P = 1 by the pilot (its exact binomial lower
+        # bound), as crude MC would say; where none fails, say so, and give no number.
+        row["runs"] += n
+        row["note"] += f"; pilot: {k} failures in {n} crude MC runs"
+        if k == n:
+            row.update(probability=1.0, ci_low=((1.0 - confidence) / 2.0) ** (1.0 / n), ci_high=1.0,
+                       samples=n, beta=-math.inf, converged=True,
+                       trust=f"yes: every one of the {n} pilot runs fails (no limit-state boundary for the design "
+                             "point search): P = 1 by crude MC")
+        elif k == 0:
+            row["trust"] = f"no failure found: no design point, and none of the {n} pilot runs fails"
+        return row
     p = min(max(float(row["probability"]), 0.0), 1.0)
     tail = min(float(stats.binom.sf(k - 1, n, p)), float(stats.binom.cdf(k, n, p)))
     row["runs"] += n
@@ -357,8 +371,8 @@ def _subset_once(event, n_level, seed, stop):
     except RuntimeError as e:  # the stop callback: --runs-max reached before the last level
         if "Interruption" not in str(e):
             raise
-        return None
-    return algo
+        return None, algo
+    return algo, None
 
 
 def _subset_mode(ls, dist, mode, confidence, runs_max, cov_target, seed, fd_step):
@@ -372,12 +386,16 @@ def _subset_mode(ls, dist, mode, confidence, runs_max, cov_target, seed, fd_step
     start = ls.counter[mode]
     estimates, variances, hist, notes, levels = [], [], [], [], []
     no_failure = False
+    cut = None  # (levels, margin level, P(margin < that level)) of a run stopped by --runs-max
     while True:
         before = ls.counter[mode]
-        algo = _subset_once(event, n_level, seed + len(estimates), lambda: ls.counter[mode] - start >= runs_max)
+        algo, stopped = _subset_once(event, n_level, seed + len(estimates),
+                                     lambda: ls.counter[mode] - start >= runs_max)
         if algo is None:
             if not estimates:
-                no_failure = True
+                thr = list(stopped.getThresholdPerStep())
+                if thr:
+                    cut = (len(thr), thr[-1], P0 ** len(thr))
             notes.append(f"a run stopped at --runs-max {runs_max} before it reached the failure domain"
                          + (" (not counted)" if estimates else ""))
             break
@@ -387,8 +405,14 @@ def _subset_mode(ls, dist, mode, confidence, runs_max, cov_target, seed, fd_step
         p = float(r.getProbabilityEstimate())
         if thresholds and thresholds[-1] > 0:  # the levels stopped above the failure domain
             no_failure = True
+            cut = (len(thresholds), thresholds[-1], p)
             notes.append(f"smallest margin level reached {thresholds[-1]:.3g} > 0 after {len(thresholds)} levels "
                          f"(P(margin < {thresholds[-1]:.3g}) ~ {p:.2g})")
+            break
+        if p >= 1.0:  # every sample of the first level fails: nothing to refine, no need to repeat
+            estimates.append(1.0)
+            variances.append(0.0)
+            levels.append(len(thresholds))
             break
         pe = list(algo.getProbabilityEstimatePerStep())
         ce = list(algo.getCoefficientOfVariationPerStep())
@@ -413,12 +437,24 @@ def _subset_mode(ls, dist, mode, confidence, runs_max, cov_target, seed, fd_step
             break
     runs = ls.counter[mode] - start
     hist = pd.DataFrame(hist)
-    if no_failure and not estimates:
-        return _row(mode, "subset", 0.0, 0.0, math.nan, runs, math.nan, runs, math.inf, False, "no failure found",
-                    "no failure found: " + "; ".join(notes), time.perf_counter() - t0), hist
+    if not estimates:
+        # No failure was reached. The failure domain lies inside {margin < the last level}, whose
+        # probability (about p0^levels) bounds P from above; no number is given for P itself
+        # when the budget ran out (the next levels might have reached it), 0 when the levels
+        # stalled above the failure domain (the margin has a floor above 0 there).
+        bound = f"P < about {cut[2]:.1g} (P(margin < {cut[1]:.3g}), {cut[0]} levels)" if cut else "no level finished"
+        if no_failure:
+            return _row(mode, "subset", 0.0, 0.0, cut[2], runs, math.nan, runs, math.inf, False,
+                        f"no failure found: the levels stalled above the failure domain; {bound}",
+                        "no failure found: " + "; ".join(notes), time.perf_counter() - t0), hist
+        return _row(mode, "subset", math.nan, 0.0, cut[2] if cut else math.nan, runs, math.nan, runs, math.nan, False,
+                    f"no failure found within --runs-max {runs_max}: {bound}; raise --runs-max",
+                    "not converged: " + "; ".join(notes), time.perf_counter() - t0), hist
     p, k = float(np.mean(estimates)), len(estimates)
     cov = math.sqrt(sum(variances)) / k / p if p > 0 else 0.0
     lo, hi = _normal_ci(p, cov, confidence)
+    if p >= 1.0:  # all n_level samples failed: the exact binomial lower bound, not a normal interval
+        lo, hi = ((1.0 - confidence) / 2.0) ** (1.0 / n_level), 1.0
     ok = cov <= cov_target
     trust = (f"yes: CoV {cov:.2g} <= {cov_target:g}" if ok else f"partly: CoV {cov:.2g} > target {cov_target:g}") \
         if p < 1 else "yes: every sample of the first level fails"
@@ -429,6 +465,13 @@ def _subset_mode(ls, dist, mode, confidence, runs_max, cov_target, seed, fd_step
 
 
 # ---------------------------------------------------------------- crude Monte Carlo
+def mc_trust(k: int, n: int, ci_high: float) -> str:
+    """Whether a crude Monte-Carlo estimate of k failures in n samples can be trusted."""
+    if k >= 10:
+        return f"yes: {k} failures in {n}"
+    return f"few failures ({k} in {n}): read the interval" if k else f"no failure in {n} samples: P < {ci_high:.2g}"
+
+
 def _mc(config, fmu, nominal, n, seed, workers, scheduler, progress, modes):
     """As reliability.py has always done it: the same samples, the same exact / Wilson intervals."""
     t0 = time.perf_counter()
@@ -445,8 +488,7 @@ def _mc(config, fmu, nominal, n, seed, workers, scheduler, progress, modes):
             continue
         k = int(flags[r.failure_mode].sum())
         cov = math.sqrt((1 - r.probability) / (n * r.probability)) if k else math.nan
-        trust = f"yes: {k} failures in {n}" if k >= 10 else (
-            f"few failures ({k} in {n}): read the interval" if k else f"no failure in {n} samples: P < {r.ci_high:.2g}")
+        trust = mc_trust(k, n, r.ci_high)
         rows.append(_row(r.failure_mode, "mc", r.probability, r.ci_low, r.ci_high, n, cov, n, _beta(r.probability),
                          True, trust, f"{n} samples, {config.ci_method} interval", seconds))
     return rows, probs, flags
@@ -522,11 +564,11 @@ def estimate(config: rel.Config, method: str, fmu, nominal: dict | None = None, 
                 hists.append(hist)
             elif method in ("form", "sorm"):
                 row, design, _ = _form_mode(ls, dist, mode, method, fd_step, config.confidence, runs_max)
-                rows.append(_pilot_check(row, pilot))
+                rows.append(_pilot_check(row, pilot, config.confidence))
                 designs += design
             else:
                 row, design, hist = _is_mode(ls, dist, mode, fd_step, config.confidence, runs_max, cov_target, seed)
-                rows.append(_pilot_check(row, pilot) if row["method"] == "is" else row)
+                rows.append(_pilot_check(row, pilot, config.confidence) if row["method"] == "is" else row)
                 designs += design
                 hists.append(hist)
         runs = pool.runs

@@ -226,6 +226,8 @@ struct Layout {
     wrapper: Vec<usize>,
     /// Offset of the physics run's bytes, and its numeric fields (relative).
     physics: Option<(usize, Vec<usize>)>,
+    /// The value reference and offset of each Real value.
+    reals: Vec<(u32, usize)>,
 }
 
 fn layout(buf: &[u8]) -> Layout {
@@ -238,9 +240,11 @@ fn layout(buf: &[u8]) -> Layout {
     at += 18 + 1; // the two options, the Model Exchange flags
     let n = u32_at(at);
     at += 4;
+    let mut reals = vec![];
     for (k, def) in VARIABLES.iter().enumerate().take(n) {
         if def.ty == model_description::VarType::Real {
             wrapper.push(at + 9 * k + 1);
+            reals.push((def.vr, at + 9 * k + 1));
         }
     }
     at += 9 * n;
@@ -252,7 +256,64 @@ fn layout(buf: &[u8]) -> Layout {
         let run = Arrest::from_bytes(&buf[model + 16..]).expect("a state of a real run");
         (model + 16, run.numeric_fields())
     });
-    Layout { wrapper, physics }
+    Layout {
+        wrapper,
+        physics,
+        reals,
+    }
+}
+
+/// Outputs and locals are the model's: a state whose stored values are finite but not what its
+/// model gives (found by an audit: they were returned with OK until the next step) is refused,
+/// naming the variable.
+#[test]
+fn a_state_whose_outputs_are_not_its_models_is_refused_naming_the_variable() {
+    let states = states_at_events(-20.0);
+    let original = &states[states.len() / 2];
+    let mut g = Fmu::new("outputs", true);
+    assert_eq!(g.deserialize(original).0, OK);
+    let l = layout(original);
+    for (v, bad) in [
+        (vr::TRAMCAR_POSITION, 1e300),
+        (vr::PEAK_ROPE_FORCE, -5.0),
+        (vr::ARREST_TIME, -1e300),
+        (vr::ENERGY_ROPE_DAMPING_POWER, 1.0),
+    ] {
+        let at = l.reals.iter().find(|(r, _)| *r == v).expect("a Real").1;
+        let mut buf = original.clone();
+        buf[at..at + 8].copy_from_slice(&f64::to_bits(bad).to_le_bytes());
+        fix_checksum(&mut buf);
+        let (s, _) = g.deserialize(&buf);
+        let name = VARIABLES.iter().find(|d| d.vr == v).unwrap().name;
+        g.assert_refused(
+            s,
+            &[
+                "fmi2DeSerializeFMUstate",
+                name,
+                "is not the value the model's state gives",
+            ],
+        );
+    }
+}
+
+/// The mode codes are checked against what the transitions can leave: a rope broken before
+/// the impact (found by an audit: accepted, and `rope.broken` true after one step) is refused.
+#[test]
+fn a_state_with_a_mode_no_transition_leaves_is_refused() {
+    let states = states_at_events(-20.0);
+    let original = &states[0]; // at the start, 20 m above the door
+    let l = layout(original);
+    let (base, _) = l.physics.expect("a model");
+    let run = Arrest::from_bytes(&original[base..]).unwrap();
+    assert_eq!(run.mode().phase, tramcar_brake::physics::Phase::Approach);
+    let mut g = Fmu::new("modes", true);
+    // the rope code (the byte after the mode code) set to Broken
+    let mut buf = original.clone();
+    let at = base + run.mode_code_offset() + 1;
+    buf[at] = 4;
+    fix_checksum(&mut buf);
+    let (s, _) = g.deserialize(&buf);
+    g.assert_refused(s, &["fmi2DeSerializeFMUstate", "phase approach"]);
 }
 
 fn fix_checksum(buf: &mut [u8]) {

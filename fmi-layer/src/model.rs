@@ -209,6 +209,14 @@ pub trait Model: Clone + Send + 'static {
         Err(ModelError("Model Exchange is not supported".into()))
     }
 
+    /// Write the outputs and locals at the model's current state into `values`, as `do_step`
+    /// and `me_sync` leave them. The layer checks a restored FMU state with it: values that are
+    /// current (no Model Exchange set pending) must be exactly what the model's state gives,
+    /// bit for bit, or no run could have saved them. Default: writes nothing (no check).
+    fn current_values(&self, values: &mut Values) {
+        let _ = values;
+    }
+
     /// Plain-data bytes of the model's complete state (for fmi2SerializeFMUstate).
     fn serialize(&self, out: &mut Vec<u8>);
     /// Inverse of `serialize`; refuses malformed bytes.

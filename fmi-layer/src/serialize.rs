@@ -350,6 +350,25 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
     if interface == Interface::ModelExchange && !input_derivatives.is_empty() {
         return Err("malformed: input derivatives in a state of a Model Exchange instance".into());
     }
+    // Outputs and locals are computed from the model's state: where they are current, they must
+    // be the model's own (a crafted state could otherwise hand any finite number to the next get).
+    if let (Some(model), Pending::Current) = (model.as_ref(), pending) {
+        let mut expect = Values(values.clone());
+        model.current_values(&mut expect);
+        for (def, (got, want)) in M::VARIABLES.iter().zip(values.iter().zip(&expect.0)) {
+            let computed = matches!(def.causality, Causality::Output | Causality::Local);
+            let same = match (got, want) {
+                (Value::Real(a), Value::Real(b)) => a.to_bits() == b.to_bits(),
+                (a, b) => a == b,
+            };
+            if computed && !same {
+                return Err(format!(
+                    "malformed: {} (vr {}) = {got:?} is not the value the model's state gives ({want:?})",
+                    def.name, def.vr
+                ));
+            }
+        }
+    }
     Ok(Snapshot {
         state,
         interface,

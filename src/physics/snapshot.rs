@@ -27,6 +27,14 @@ impl Arrest {
         fields
     }
 
+    /// Where the mode code byte of [`Arrest::to_bytes`]' output is (the rope's code follows):
+    /// for the tests that set a mode no transition leaves.
+    pub fn mode_code_offset(&self) -> usize {
+        let mut out = Vec::new();
+        write_params(&mut Writer::new(&mut out), &self.params);
+        out.len()
+    }
+
     fn write(&self, w: &mut Writer) {
         write_params(w, &self.params);
         w.u8(mode_code(&self.mode));
@@ -374,6 +382,30 @@ fn check_restored(run: &Arrest) -> Result<(), String> {
             rec.last_event_time
         ));
     }
+    // The mode as the transitions leave it. Before the impact only the car's mode changes (the
+    // rope keeps its placeholder Taut, the rollers are held, nothing is exhausted or faded); the
+    // reserve, once run out, holds the rollers for good; fade exists only with a fade rate.
+    // (Not checked against the continuous states: a Model Exchange master may set any states
+    // in a mode, and the FMU must accept every state it saves.)
+    let m = run.mode;
+    if m.phase == Phase::Approach
+        && (m.rope != Rope::Taut || m.roller != Roller::Stuck || m.exhausted || m.faded)
+    {
+        return Err(format!(
+            "snapshot field mode = {m:?}: before the impact (phase approach) the rope, rollers, reserve and fade are those of the start"
+        ));
+    }
+    if m.exhausted && m.roller != Roller::Stuck {
+        return Err(format!(
+            "snapshot field mode = {m:?}: the rollers slip with the rope reserve exhausted"
+        ));
+    }
+    if m.faded && run.params.friction_fade <= 0.0 {
+        return Err(format!(
+            "snapshot field mode = {m:?}: faded without a friction fade rate (absorber.frictionFade = {})",
+            run.params.friction_fade
+        ));
+    }
     // the impact's records exist exactly from the impact on
     match run.mode.phase {
         Phase::Approach => {
@@ -538,6 +570,44 @@ mod tests {
         let mut b = a.clone();
         b.rec.impact_time = f64::NAN;
         refused(&b, "records.impact_time");
+        // modes the transitions never leave (found by an audit: the codes were only checked
+        // to be valid)
+        let mut b = a.clone();
+        b.mode.exhausted = true;
+        b.mode.roller = Roller::Slipping;
+        refused(&b, "reserve exhausted");
+        let mut b = a.clone();
+        b.mode.faded = true;
+        refused(&b, "faded without a friction fade rate");
+        let runup = Params {
+            start_position: -2.0,
+            ..Params::default()
+        };
+        let mut early = Arrest::new(runup, Arrest::DEFAULT_TOLERANCE).unwrap();
+        early.advance_to(1e-3, &mut |_| {}).unwrap();
+        assert_eq!(early.mode().phase, Phase::Approach);
+        for broken in [
+            Mode {
+                rope: Rope::Broken,
+                ..early.mode
+            },
+            Mode {
+                rope: Rope::Slack,
+                ..early.mode
+            },
+            Mode {
+                roller: Roller::Slipping,
+                ..early.mode
+            },
+            Mode {
+                exhausted: true,
+                ..early.mode
+            },
+        ] {
+            let mut b = early.clone();
+            b.mode = broken;
+            refused(&b, "phase approach");
+        }
         // and the unmodified state is accepted
         let mut bytes = vec![];
         a.to_bytes(&mut bytes);

@@ -341,3 +341,55 @@ def test_the_rope_catalogue_keeps_its_order_whatever_the_hash_seed(fmu_path):
     assert len(orders) == 1, orders
     rows = json.loads(orders.pop())
     assert rows[0] == ["name", "rope.axialStiffness", "rope.breakingForce", "rope.linearDensity"]
+
+
+def test_a_run_up_envelope_and_a_maximised_objective(fmu_path, tmp_path):
+    # The car runs up 3 m from rest down the shaft (the envelope's runup.length), and two objectives
+    # that must choose the same device: the least peak deceleration, and the longest braking
+    # distance (the track there is used in full), both under braking_distance_max. Each is the
+    # smallest preload that meets the distance, so the two agree and the distance limit binds.
+    runup = f"""
+[envelope]
+"tramcar.mass" = [{CAR['tramcar.mass']}]
+"runup.length" = [2.0, 3.0]
+[design]
+"absorber.springPreload" = {{low = 10000.0, high = 80000.0}}
+[limits]
+braking_distance_max = {S_MAX}
+"""
+    chosen = {}
+    for sense, output in (("minimize", "peakDeceleration"), ("maximize", "brakingDistance")):
+        (tmp_path / sense).mkdir()
+        res, out = _run(tmp_path / sense, fmu_path, runup + f'[objective]\n{sense} = "{output}"\n', "--no-figures")
+        c = res["summary"]["chosen"]
+        assert c is not None, res["summary"]
+        chosen[sense] = c["parameters"]["absorber.springPreload"]
+        worst = c["worst"]["braking_distance_max"]
+        assert worst["car"]["runup.length"] == 3.0  # the longer run-up is the worse car
+        assert 0 <= c["margins"]["braking_distance_max"] < 0.01 * S_MAX, c["margins"]
+    assert chosen["maximize"] == pytest.approx(chosen["minimize"], rel=5e-3)
+    assert 10000.0 < chosen["minimize"] < 80000.0  # inside the range: the limit, not a bound, decides
+
+
+def test_when_every_design_fails_the_finer_envelope_the_report_says_so(fmu_path, tmp_path, monkeypatch):
+    # The finer envelope made to hold a car no preload of the range stops within the track (three
+    # times the heaviest): every design feasible on the envelope fails there. The report must say
+    # that (not "no design meets the envelope"), and its least-violating design must be one of the
+    # finer envelope's, which misses the distance, not a coarse design that misses nothing.
+    real = design.refined
+
+    def far_heavier(axis, nominal):
+        v = real(axis, nominal)
+        return np.append(v, 3.0 * v.max()) if axis.name == "tramcar.mass" else v
+
+    monkeypatch.setattr(design, "refined", far_heavier)
+    text = CLOSED_FORM.replace('high = 80000.0', 'high = 30000.0')
+    res, out = _run(tmp_path, fmu_path, text, "--no-figures")
+    s = res["summary"]
+    assert res["chosen"] is None and "chosen" not in s and s["fine_checks"], s
+    assert all(not c["fine_feasible"] for c in s["fine_checks"])
+    report = (out / "report.md").read_text()
+    assert "none of the" in report and "re-checked meets them on the finer envelope" in report
+    lv = s["least_violating"]
+    assert lv["envelope"] == "fine" and lv["margin_braking_distance_max"] < 0, lv
+    assert "misses braking_distance_max" in report

@@ -185,9 +185,7 @@ def test_links_of_the_front_page_and_the_manual_resolve():
 
 
 @pytest.mark.parametrize(
-    "page",
-    ["MODEL.md", "variables.md", "using-fmpy.md", "using-openmodelica.md", "fmi3.md", "platforms.md",
-     "refusals.md", "testing.md"],
+    "page", sorted(p.name for p in (REPO / "docs").glob("*.md") if p.name != "README.md"),
 )
 def test_every_manual_page_is_in_the_index_and_on_the_front_page(page):
     index = {t.split("#", 1)[0] for _, t in links_of(REPO / "docs" / "README.md")}

@@ -184,7 +184,7 @@ above = 0.01
 """
 
 
-@pytest.mark.parametrize("method", ["form", "is", "subset"])
+@pytest.mark.parametrize("method", ["form", "sorm", "is", "subset"])
 def test_limits_never_exceeded_give_0_or_no_failure_found_and_always_exceeded_give_1(fmu_path, nominal, method):
     import tomllib
 
@@ -193,13 +193,21 @@ def test_limits_never_exceeded_give_0_or_no_failure_found_and_always_exceeded_gi
                        seed=1, workers=1, progress=False)
     t = est.table.set_index("failure_mode")
     never, always = t.loc[DISTANCE], t.loc["distance_above_1cm"]
-    if method == "form":  # no limit-state boundary exists: no number, and the row says why
+    # never: no number (the row says "no failure found" and why); an upper bound where subset gives one
+    assert not never["converged"] and math.isnan(never["probability"]), never.to_dict()
+    assert never["trust"].startswith("no failure found"), never.to_dict()
+    # always: 1, with the exact binomial lower bound of the samples that all failed, and no false CoV
+    assert always["probability"] == 1.0 and always["converged"], always.to_dict()
+    assert always["ci_high"] == 1.0 and 0.98 < always["ci_low"] < 1.0, always.to_dict()
+    if method in ("form", "sorm"):  # no limit-state boundary: the design point search fails on both
         for r in (never, always):
-            assert not r["converged"] and math.isnan(r["probability"]) and "did not converge" in r["note"]
+            assert "did not converge" in r["note"] and "pilot: " in r["note"]
+        assert "every one of the 200 pilot runs fails" in always["trust"]
     else:  # importance sampling falls back to subset simulation without a design point
-        assert never["probability"] == 0.0 and never["trust"] == "no failure found", never.to_dict()
-        assert always["probability"] == 1.0, always.to_dict()
-        assert always["method"] == "subset"
+        assert always["method"] == never["method"] == "subset"
+        assert always["cov"] == 0.0 and always["samples"] <= 420, always.to_dict()  # one first level, not repeated
+        # the levels went down to about p0^7 without a failure: P is below that, no more is known
+        assert 0 < never["ci_high"] < 1e-5 and "raise --runs-max" in never["trust"], never.to_dict()
 
 
 # ---------------------------------------------------------------- the command
@@ -265,3 +273,17 @@ def test_process_pool_and_dask_give_the_in_process_estimates(fmu_path, nominal, 
     assert local.loc[0, "samples"] >= 1000  # two blocks of 500 went out
     pd.testing.assert_frame_equal(pool[cols], local[cols], check_exact=True)
     pd.testing.assert_frame_equal(dask[cols], local[cols], check_exact=True)
+
+
+def test_mc_reproduces_the_committed_example_bit_for_bit(fmu_path, tmp_path):
+    # "--method mc gives today's probabilities.csv bit for bit": the committed run of
+    # study/regenerate_results.sh (100,000 samples of study/reliability_example.toml) again, on two
+    # workers; the Sobol part of that run does not touch these samples. A change of the physics
+    # that moves any count fails here until the results are regenerated.
+    import reliability
+
+    out = tmp_path / "mc"
+    reliability.main(["--config", str(STUDY / "reliability_example.toml"), "--samples", "100000", "--out", str(out),
+                      "--workers", "2", "--no-progress", "--no-figures", "--fmu", str(fmu_path)])
+    committed = STUDY / "results" / "reliability" / "probabilities.csv"
+    assert (out / "probabilities.csv").read_bytes() == committed.read_bytes()
