@@ -31,12 +31,9 @@ fn outputs_finite(values: &[f64]) -> bool {
 
 /// The Reals a step computes (outputs and locals).
 fn computed() -> Vec<u32> {
-    use model_description::{Causality, VarType};
     VARIABLES
         .iter()
-        .filter(|v| {
-            v.ty == VarType::Real && matches!(v.causality, Causality::Output | Causality::Local)
-        })
+        .filter(|v| v.is_computed_real())
         .map(|v| v.vr)
         .collect()
 }
@@ -325,6 +322,12 @@ fn fix_checksum(buf: &mut [u8]) {
 /// communication point of 10 ms right after its first two occurrences: the rocking after the
 /// arrest repeats the same few switches hundreds of times) and at its start and end.
 fn states_at_events(start_position: f64) -> Vec<Vec<u8>> {
+    states_of_run(start_position, false)
+}
+
+/// As [`states_at_events`], or (`every`) the state after every communication point at which
+/// any event happened, however often its kind came before.
+fn states_of_run(start_position: f64, every: bool) -> Vec<Vec<u8>> {
     let mut f = Fmu::new("events", true);
     assert_eq!(f.setup(None, 0.0, None), OK);
     assert_eq!(
@@ -355,7 +358,7 @@ fn states_at_events(start_position: f64) -> Vec<Vec<u8>> {
             let kind: Vec<&str> = m[at + 4..].split_whitespace().take(3).collect();
             let n = seen.entry(kind.join(" ")).or_default();
             *n += 1;
-            new_kind |= *n <= 2;
+            new_kind |= *n <= 2 || every;
         }
         if new_kind {
             save(&f);
@@ -397,7 +400,13 @@ fn states_at_every_event_deserialize_and_any_one_hostile_field_is_refused_or_har
                         // the message (read for every 16th refusal: reading the captured log
                         // costs as much as it holds)
                         if refused % 16 == 0 {
-                            g.assert_refused(s, &["fmi2DeSerializeFMUstate"]);
+                            let (_, m) = g.last_message();
+                            assert!(
+                                m.contains("fmi2DeSerializeFMUstate")
+                                    && (m.contains("malformed: ")
+                                        || m.contains("model data refused: ")),
+                                "state {k}, field at {at} = {bad}: {m}"
+                            );
                         }
                         refused += 1;
                         continue;
@@ -436,6 +445,30 @@ fn states_at_every_event_deserialize_and_any_one_hostile_field_is_refused_or_har
         refused > 0 && accepted > 0,
         "{refused} refused, {accepted} accepted"
     );
+}
+
+/// The state after every communication point with an event (not only the first two of each
+/// kind, as in the field sweep), of the default run and of a 20 m run-up, deserializes in
+/// another instance, is set, and steps on with finite outputs.
+#[test]
+fn the_state_after_every_event_deserializes_and_steps_on() {
+    let g = Fmu::new("every-event", true);
+    for start_position in [0.0, -20.0] {
+        let states = states_of_run(start_position, true);
+        assert!(states.len() > 10, "{} states", states.len());
+        for (k, bytes) in states.iter().enumerate() {
+            let (s, mut h) = g.deserialize(bytes);
+            assert_eq!(s, OK, "state {k} of the run from {start_position} m");
+            assert_eq!(g.set_state(h), OK);
+            assert_eq!(g.free_state(&mut h), OK);
+            let mut t = 0.0;
+            // SAFETY: a live instance, a writable real.
+            assert_eq!(unsafe { lib().fmi2GetRealStatus(g.c, 2, &mut t) }, OK);
+            assert_eq!(g.step(t, 0.01), OK, "state {k}");
+            let (s, values) = g.get_reals(&computed());
+            assert!(s == OK && outputs_finite(&values), "state {k}: {values:?}");
+        }
+    }
 }
 
 #[test]

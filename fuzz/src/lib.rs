@@ -25,7 +25,7 @@ use std::time::{Duration, Instant};
 
 use fmi_layer::fmi2::c_types as s2;
 use fmi_layer::fmi3::c_types as s3;
-use model_description::{Causality, VarType};
+use model_description::Causality;
 use tramcar_brake as fmu;
 use tramcar_brake::variables::VARIABLES;
 
@@ -82,9 +82,7 @@ fn finite(name: &str, what: &str, xs: &[f64]) {
 fn computed_reals() -> Vec<u32> {
     VARIABLES
         .iter()
-        .filter(|v| {
-            v.ty == VarType::Real && matches!(v.causality, Causality::Output | Causality::Local)
-        })
+        .filter(|v| v.is_computed_real())
         .map(|v| v.vr)
         .collect()
 }

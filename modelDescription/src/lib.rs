@@ -184,6 +184,12 @@ pub struct VarDef {
 }
 
 impl VarDef {
+    /// A Real output or local: a value the model computes at each step or evaluation (a
+    /// calculated parameter is not one: it is fixed at initialization).
+    pub fn is_computed_real(&self) -> bool {
+        self.ty == VarType::Real && matches!(self.causality, Causality::Output | Causality::Local)
+    }
+
     /// This variable is the time derivative of the continuous state `state` (Model Exchange);
     /// `deps` are the states and inputs it depends on (`ModelStructure/Derivatives`).
     pub const fn derivative(mut self, state: &'static str, deps: Deps) -> VarDef {

@@ -297,18 +297,24 @@ def test_two_continuous_variables_go_to_differential_evolution(fmu_path, tmp_pat
     assert s["chosen"]["objective"] <= grid_best * 1.005, (s["chosen"]["objective"], grid_best)
 
 
+def _finer_envelope_with_a_heavier_car(monkeypatch, factor):
+    """Make the finer envelope hold one more car, `factor` times the heaviest (the real one adds
+    none heavier: over these envelopes the worst car is a corner)."""
+    real = design.refined
+
+    def heavier(axis, nominal):
+        v = real(axis, nominal)
+        return np.append(v, factor * v.max()) if axis.name == "tramcar.mass" else v
+
+    monkeypatch.setattr(design, "refined", heavier)
+
+
 def test_a_design_that_fails_the_finer_envelope_gives_way_to_the_next_best(fmu_path, tmp_path, monkeypatch):
     # Over these envelopes the worst car is always a corner, so the real finer envelope never
     # catches a design out; here it is made to contain a heavier car (5% above the heaviest) to
     # exercise the fall-back: the coarse optimum fails there, the report says so, and the tool
     # moves to that choice's optimum on the finer envelope.
-    real = design.refined
-
-    def heavier(axis, nominal):
-        v = real(axis, nominal)
-        return np.append(v, 1.05 * v.max()) if axis.name == "tramcar.mass" else v
-
-    monkeypatch.setattr(design, "refined", heavier)
+    _finer_envelope_with_a_heavier_car(monkeypatch, 1.05)
     text = CLOSED_FORM.replace(f'"tramcar.mass" = [{CAR["tramcar.mass"]}]', '"tramcar.mass" = [3000.0, 4000.0]')
     res, out = _run(tmp_path, fmu_path, text, "--no-figures")
     s = res["summary"]
@@ -376,13 +382,7 @@ def test_when_every_design_fails_the_finer_envelope_the_report_says_so(fmu_path,
     # times the heaviest): every design feasible on the envelope fails there. The report must say
     # that (not "no design meets the envelope"), and its least-violating design must be one of the
     # finer envelope's, which misses the distance, not a coarse design that misses nothing.
-    real = design.refined
-
-    def far_heavier(axis, nominal):
-        v = real(axis, nominal)
-        return np.append(v, 3.0 * v.max()) if axis.name == "tramcar.mass" else v
-
-    monkeypatch.setattr(design, "refined", far_heavier)
+    _finer_envelope_with_a_heavier_car(monkeypatch, 3.0)
     text = CLOSED_FORM.replace('high = 80000.0', 'high = 30000.0')
     res, out = _run(tmp_path, fmu_path, text, "--no-figures")
     s = res["summary"]
