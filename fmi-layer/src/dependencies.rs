@@ -77,13 +77,6 @@ fn moves(v: &VarDef, value: Value) -> Vec<Value> {
     }
 }
 
-fn same(a: Value, b: Value) -> bool {
-    match (a, b) {
-        (Value::Real(x), Value::Real(y)) => x.to_bits() == y.to_bits(),
-        _ => a == b,
-    }
-}
-
 fn names(set: &BTreeSet<&'static str>) -> String {
     set.iter().copied().collect::<Vec<_>>().join(", ")
 }
@@ -165,7 +158,7 @@ pub fn check_initial_unknowns<M: Model>(
                     continue;
                 };
                 for (u, found) in unknowns.iter().zip(actual.iter_mut()) {
-                    if !same(base.0[u.vr as usize], after.0[u.vr as usize]) {
+                    if !base.0[u.vr as usize].same_bits(after.0[u.vr as usize]) {
                         found.insert(k.name);
                     }
                 }
@@ -221,7 +214,7 @@ pub fn check_outputs_and_derivatives<M: Model>(probes: &[(M, Values)]) -> Vec<St
         model.me_states(&mut x);
         let mut record = |known: &'static str, (v, dx): (Values, Vec<f64>)| {
             for (o, found) in outputs.iter().zip(found_out.iter_mut()) {
-                if !same(base_v.0[o.vr as usize], v.0[o.vr as usize]) {
+                if !base_v.0[o.vr as usize].same_bits(v.0[o.vr as usize]) {
                     found.insert(known);
                 }
             }

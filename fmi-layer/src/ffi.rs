@@ -56,12 +56,7 @@ pub unsafe fn c_str<'a>(p: *const c_char) -> Option<Cow<'a, str>> {
     Some(unsafe { CStr::from_ptr(p) }.to_string_lossy())
 }
 
-/// The largest count of elements any array argument of this layer's FMUs can need (value
-/// references may repeat, so this is not the number of variables but a bound far above any
-/// real call: a serialized state of a few kB, a few hundred variables). A larger count is
-/// garbage from the master: it is refused (the array counts as missing, and the instance's
-/// message says so) before a slice is made of it.
-pub const MAX_ELEMENTS: usize = 1 << 20;
+pub use crate::instance::MAX_ELEMENTS;
 
 /// Is `n` elements of `T` a size a slice can have and a call can need? (A larger count is
 /// garbage from the master and must not reach `from_raw_parts`.)

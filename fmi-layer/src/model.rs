@@ -12,6 +12,17 @@ pub enum Value {
     Boolean(bool),
 }
 
+impl Value {
+    /// The same value to the bit (Reals by their bits: -0.0 differs from 0.0), as a value the
+    /// model recomputes from the same state is.
+    pub fn same_bits(self, other: Value) -> bool {
+        match (self, other) {
+            (Value::Real(x), Value::Real(y)) => x.to_bits() == y.to_bits(),
+            (a, b) => a == b,
+        }
+    }
+}
+
 /// Values of every variable of a model, entry `i` for value reference `i`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Values(pub Vec<Value>);

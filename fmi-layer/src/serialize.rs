@@ -254,27 +254,25 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
         let tag = r.u8("type tag")?;
         let bits = r.u64("value")?;
         let settable = matches!(def.causality, Causality::Parameter | Causality::Input);
+        let real = f64::from_bits(bits);
         let v = match (def.ty, tag) {
             // every Real a run holds is finite; what a master sets is in its range
             (VarType::Real, TAG_REAL) if settable => {
-                variables::check_real(def, f64::from_bits(bits))
-                    .map_err(|e| format!("malformed: {e}"))?
+                variables::check_real(def, real).map_err(|e| format!("malformed: {e}"))?
             }
             // (a calculated parameter may be +inf by its definition, e.g. a distance that is
             // never reached)
             (VarType::Real, TAG_REAL)
-                if f64::from_bits(bits).is_finite()
+                if real.is_finite()
                     || (def.causality == Causality::CalculatedParameter
-                        && f64::from_bits(bits) == f64::INFINITY) =>
+                        && real == f64::INFINITY) =>
             {
-                Value::Real(f64::from_bits(bits))
+                Value::Real(real)
             }
             (VarType::Real, TAG_REAL) => {
                 return Err(format!(
-                    "malformed: {} (vr {}) = {} is not a finite number",
-                    def.name,
-                    def.vr,
-                    f64::from_bits(bits)
+                    "malformed: {} (vr {}) = {real} is not a finite number",
+                    def.name, def.vr
                 ))
             }
             (VarType::Integer, TAG_INTEGER) => {
@@ -357,11 +355,7 @@ pub(crate) fn deserialize<M: Model, S: MachineState>(buf: &[u8]) -> Result<Snaps
         model.current_values(&mut expect);
         for (def, (got, want)) in M::VARIABLES.iter().zip(values.iter().zip(&expect.0)) {
             let computed = matches!(def.causality, Causality::Output | Causality::Local);
-            let same = match (got, want) {
-                (Value::Real(a), Value::Real(b)) => a.to_bits() == b.to_bits(),
-                (a, b) => a == b,
-            };
-            if computed && !same {
+            if computed && !got.same_bits(*want) {
                 return Err(format!(
                     "malformed: {} (vr {}) = {got:?} is not the value the model's state gives ({want:?})",
                     def.name, def.vr

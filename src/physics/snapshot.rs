@@ -271,10 +271,9 @@ fn check_restored(run: &Arrest) -> Result<(), String> {
     // (no bound on the magnitude: a step from an odd but valid state can make any finite
     // number, and the FMU must accept every state it produces; what would overflow is caught
     // by the finite report below and by the step itself, `SimError::NonFinite`)
-    let bounded = finite;
     let all = |name: &str, xs: &[f64]| -> Result<(), String> {
         for (i, &x) in xs.iter().enumerate() {
-            bounded(&format!("{name}[{i}]"), x)?;
+            finite(&format!("{name}[{i}]"), x)?;
         }
         Ok(())
     };
@@ -368,7 +367,7 @@ fn check_restored(run: &Arrest) -> Result<(), String> {
         ("records.impact_loss", rec.impact_loss),
         ("records.event_losses", rec.event_losses),
     ] {
-        bounded(name, x)?;
+        finite(name, x)?;
     }
     if rec.peak_rope_force < 0.0 || rec.arrest_time < 0.0 {
         return Err(format!(
@@ -415,7 +414,7 @@ fn check_restored(run: &Arrest) -> Result<(), String> {
         }
         Phase::Braking => {
             finite("records.impact_time", rec.impact_time)?;
-            bounded("records.impact_velocity", rec.impact_velocity)?;
+            finite("records.impact_velocity", rec.impact_velocity)?;
             if rec.impact_time < 0.0 {
                 return Err(format!(
                     "snapshot field records.impact_time = {} s is before the run's start",
@@ -659,7 +658,7 @@ mod tests {
     /// One call takes at most MAX_SEGMENTS_PER_CALL pieces; beyond, it is refused and the
     /// run is unchanged.
     #[test]
-    fn the_work_of_one_call_is_bounded() {
+    fn the_work_of_one_call_is_finite() {
         let mut a = Arrest::new(Params::default(), Arrest::DEFAULT_TOLERANCE).unwrap();
         a.advance_to(20.0, &mut |_| {}).unwrap();
         a.set_input(0.0, 1e-9, &mut |_| {}).unwrap();

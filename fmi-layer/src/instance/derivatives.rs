@@ -107,9 +107,9 @@ impl<M: Model, S: Standard> Instance<M, S> {
                     M::INFO.capabilities.can_interpolate_inputs,
                     "canInterpolateInputs",
                 )?;
-                let vr = vr.ok_or("vr[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
-                let order = order.ok_or("order[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
-                let value = value.ok_or("value[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
+                let vr = vr.ok_or_else(|| absent("vr[]", "nvr"))?;
+                let order = order.ok_or_else(|| absent("order[]", "nvr"))?;
+                let value = value.ok_or_else(|| absent("value[]", "nvr"))?;
                 same_lengths(vr.len(), &[("order[]", order.len()), ("value[]", value.len())])?;
                 let mut new = Vec::with_capacity(vr.len());
                 for ((&r, &k), &x) in vr.iter().zip(order).zip(value) {
@@ -176,9 +176,9 @@ impl<M: Model, S: Standard> Instance<M, S> {
                 if max == 0 {
                     return Err("not supported (capability maxOutputDerivativeOrder is 0)".into());
                 }
-                let vr = vr.ok_or("vr[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
-                let order = order.ok_or("order[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
-                let value = value.ok_or("value[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
+                let vr = vr.ok_or_else(|| absent("vr[]", "nvr"))?;
+                let order = order.ok_or_else(|| absent("order[]", "nvr"))?;
+                let value = value.ok_or_else(|| absent("value[]", "nvr"))?;
                 same_lengths(vr.len(), &[("order[]", order.len()), ("value[]", value.len())])?;
                 for (&r, &k) in vr.iter().zip(order) {
                     let def = variables::lookup::<M>(r, VarType::Real)?;

@@ -28,6 +28,12 @@ impl<M: Model, S: Standard> Instance<M, S> {
         )
     }
 
+    /// Why `serializedState[]` did not reach the instance: NULL, or a size above
+    /// [`MAX_ELEMENTS`] bytes (far more than any state of this layer's FMUs).
+    fn no_state_buffer() -> String {
+        format!("serializedState[] is NULL (or size is over {MAX_ELEMENTS} bytes, more than any state of this FMU)")
+    }
+
     /// The `FMUState*` argument, which must not be NULL.
     fn pointer(state: Option<&mut FmuStateHandle>) -> Result<&mut FmuStateHandle, String> {
         state.ok_or_else(|| {
@@ -152,7 +158,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             |inst| {
                 Self::can_serialize()?;
                 let bytes = serialize::serialize(inst.known(state)?);
-                let out = out.ok_or("serializedState[] is NULL (or size is over 1048576 bytes, more than any state of this FMU)")?;
+                let out = out.ok_or_else(Self::no_state_buffer)?;
                 if out.len() != bytes.len() {
                     return Err(format!(
                         "size = {} but the serialized state has {} bytes (ask {})",
@@ -179,7 +185,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             || format!("size = {:?}", bytes.map(|b| b.len())),
             |inst| {
                 Self::can_serialize()?;
-                let bytes = bytes.ok_or("serializedState[] is NULL (or size is over 1048576 bytes, more than any state of this FMU)")?;
+                let bytes = bytes.ok_or_else(Self::no_state_buffer)?;
                 let handle = Self::pointer(state)?;
                 let snapshot = serialize::deserialize::<M, S::State>(bytes)
                     .map_err(|e| format!("serialized state refused: {e}"))?;

@@ -17,7 +17,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("loggingOn = {logging_on}, categories = {categories:?}"),
             |inst| {
-                let cats = categories.ok_or("categories[] is NULL with nCategories > 0 (or nCategories is over 1048576, more than any call needs)")?;
+                let cats = categories.ok_or_else(|| absent("categories[]", "nCategories"))?;
                 inst.logger.set(logging_on, cats)?;
                 Ok(Done::Ok)
             },

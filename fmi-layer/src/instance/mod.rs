@@ -110,6 +110,19 @@ fn tolerance_at(t: f64) -> f64 {
     TIME_TOLERANCE * (1.0 + t.abs())
 }
 
+/// The largest count of elements any array argument of this layer's FMUs can need (value
+/// references may repeat, so this is not the number of variables but a bound far above any
+/// real call: a serialized state of a few kB, a few hundred variables). A larger count is
+/// garbage from the master: the shell refuses to make a slice of it (the array counts as
+/// missing, and [`absent`] says why).
+pub const MAX_ELEMENTS: usize = 1 << 20;
+
+/// The message for an array argument the shell could not pass: NULL with a count above zero, or
+/// a count above [`MAX_ELEMENTS`] (`array` e.g. "vr[]", `count` e.g. "nvr").
+fn absent(array: &str, count: &str) -> String {
+    format!("{array} is NULL with {count} > 0 (or {count} is over {MAX_ELEMENTS}, more than any call needs)")
+}
+
 /// The arrays of a call that go with `vr[]` (e.g. `value[]`, `order[]`): each must have as many
 /// elements as `vr[]` (`others` are (name, length)).
 fn same_lengths(vr: usize, others: &[(&str, usize)]) -> Result<(), String> {

@@ -48,7 +48,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
         expected: usize,
         of_what: &str,
     ) -> Result<T, String> {
-        let array = array.ok_or_else(|| format!("{name} is NULL with {count} > 0 (or {count} is over 1048576, more than any call needs)"))?;
+        let array = array.ok_or_else(|| absent(name, count))?;
         let n = len(&array);
         if n != expected {
             return Err(format!(

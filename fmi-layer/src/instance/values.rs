@@ -81,8 +81,8 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("vr = {}", vr.map_or("NULL".into(), list)),
             |inst| {
-                let vr = vr.ok_or("vr[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
-                let value = value.ok_or("value[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
+                let vr = vr.ok_or_else(|| absent("vr[]", "nvr"))?;
+                let value = value.ok_or_else(|| absent("value[]", "nvr"))?;
                 same_lengths(vr.len(), &[("value[]", value.len())])?;
                 let extras = S::extras::<M>();
                 let mut indicators = false;
@@ -170,8 +170,8 @@ impl<M: Model, S: Standard> Instance<M, S> {
                 )
             },
             |inst| {
-                let vr = vr.ok_or("vr[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
-                let value = value.ok_or("value[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
+                let vr = vr.ok_or_else(|| absent("vr[]", "nvr"))?;
+                let value = value.ok_or_else(|| absent("value[]", "nvr"))?;
                 same_lengths(vr.len(), &[("value[]", value.len())])?;
                 let state = inst.now.state;
                 let mut checked = Vec::with_capacity(vr.len());
@@ -263,9 +263,9 @@ impl<M: Model, S: Standard> Instance<M, S> {
             call,
             || format!("vr = {}", vr.map_or("NULL".into(), list)),
             |_| {
-                let vr = vr.ok_or("vr[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)")?;
+                let vr = vr.ok_or_else(|| absent("vr[]", "nvr"))?;
                 if !vr.is_empty() && !arrays_present {
-                    return Err("value[] is NULL with nvr > 0 (or nvr is over 1048576, more than any call needs)".into());
+                    return Err(absent("value[]", "nvr"));
                 }
                 match vr.first() {
                     None => Ok(Done::Ok),
