@@ -55,21 +55,17 @@ fn fmi3_variable_dependencies_with_a_count_beyond_the_fmus_own_is_refused_with_a
         .expect("the FMU has unknowns");
     f.new_errors();
     assert!(n > 0, "no variable of the FMI 3.0 CS FMU has a dependency");
-    for bad in [usize::MAX, usize::MAX / 8, isize::MAX as usize, n + 1] {
-        let (mut di, mut ind, mut ii, mut k) = ([0usize; 4], [0u32; 4], [0usize; 4], [0u32; 4]);
-        // SAFETY: non-NULL arrays; the FMU must refuse the count before it touches them
-        // (all but n + 1 are beyond any array, n + 1 beyond these when n >= 4).
-        let s = unsafe {
-            lib3().fmi3GetVariableDependencies(
-                f.c,
-                dependent,
-                di.as_mut_ptr(),
-                ind.as_mut_ptr(),
-                ii.as_mut_ptr(),
-                k.as_mut_ptr(),
-                if bad == n + 1 { n.min(3) + 1 } else { bad },
-            )
-        };
+    for bad in [
+        usize::MAX,
+        usize::MAX / 8,
+        isize::MAX as usize,
+        n + 1,
+        n - 1,
+    ] {
+        // real arrays of the count where a master could have them, else small ones: the FMU
+        // must refuse the count before it touches them
+        let len = if bad <= n + 1 { bad } else { 4 };
+        let (s, _) = variable_dependencies(&f, dependent, len, bad);
         assert_eq!(s, ERROR, "nDependencies = {bad}");
         let errors = f.new_errors();
         assert!(
@@ -78,11 +74,22 @@ fn fmi3_variable_dependencies_with_a_count_beyond_the_fmus_own_is_refused_with_a
         );
     }
     // the instance is still usable, and the FMU's own count works
-    let mut di = vec![0usize; n];
-    let mut ind = vec![0u32; n];
-    let mut ii = vec![0usize; n];
-    let mut k = vec![0u32; n];
-    // SAFETY: arrays of n elements.
+    let (s, ind) = variable_dependencies(&f, dependent, n, n);
+    assert_eq!(s, OK);
+    assert!(ind.iter().all(|&v| (v as usize) < VARIABLES.len()));
+}
+
+/// `fmi3GetVariableDependencies` of `dependent` with four arrays of `len` elements each and
+/// the count `count`: the status and the independents' value references.
+fn variable_dependencies(f: &Fmu3, dependent: u32, len: usize, count: usize) -> (u32, Vec<u32>) {
+    let (mut di, mut ind, mut ii, mut k) = (
+        vec![0usize; len],
+        vec![0u32; len],
+        vec![0usize; len],
+        vec![0u32; len],
+    );
+    // SAFETY: a live instance and four writable arrays of `len` elements; a `count` beyond
+    // them is what the FMU must refuse before it writes (the tests' hostile counts).
     let s = unsafe {
         lib3().fmi3GetVariableDependencies(
             f.c,
@@ -91,11 +98,10 @@ fn fmi3_variable_dependencies_with_a_count_beyond_the_fmus_own_is_refused_with_a
             ind.as_mut_ptr(),
             ii.as_mut_ptr(),
             k.as_mut_ptr(),
-            n,
+            count,
         )
     };
-    assert_eq!(s, OK);
-    assert!(ind.iter().all(|&v| (v as usize) < VARIABLES.len()));
+    (s, ind)
 }
 
 #[test]
@@ -103,7 +109,11 @@ fn absurd_counts_with_non_null_arrays_are_refused_before_anything_is_read() {
     let mut f = initialized_without_stop("hostile-counts");
     let vrs = [0u32; 4];
     let mut out = [0.0f64; 4];
-    for n in [usize::MAX / 8, (1 << 20) + 1, isize::MAX as usize / 8] {
+    for n in [
+        usize::MAX / 8,
+        fmi_layer::ffi::MAX_ELEMENTS + 1,
+        isize::MAX as usize / 8,
+    ] {
         // SAFETY: the FMU must refuse n before it builds a slice of it.
         let s = unsafe { lib().fmi2GetReal(f.c, vrs.as_ptr(), n, out.as_mut_ptr()) };
         f.assert_refused(s, &["nvr"]);

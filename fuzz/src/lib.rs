@@ -23,6 +23,7 @@ use std::ffi::{c_char, c_void, CStr};
 use std::ptr::{null, null_mut};
 use std::time::{Duration, Instant};
 
+use fmi_layer::ffi::MAX_ELEMENTS;
 use fmi_layer::fmi2::c_types as s2;
 use fmi_layer::fmi3::c_types as s3;
 use model_description::Causality;
@@ -178,7 +179,7 @@ impl<'a> Bytes<'a> {
             7 => usize::MAX,
             8 => usize::MAX / 8,
             9 => isize::MAX as usize,
-            10 => (1 << 20) + 1,
+            10 => MAX_ELEMENTS + 1,
             11 => usize::MAX / 4 + 1,
             _ => usize::from(self.byte()),
         }
@@ -199,8 +200,8 @@ impl<'a> Bytes<'a> {
 }
 
 /// A caller's array of `n` elements: NULL, or a buffer of `n` elements when that is a size a
-/// master could have (up to 2^20), else a small buffer (the FMU must refuse such a count
-/// before it reads or writes anything: AddressSanitizer reports it if it does not).
+/// master could have (up to `MAX_ELEMENTS`, 2^20), else a small buffer (the FMU must refuse
+/// such a count before it reads or writes anything: AddressSanitizer reports it if it does not).
 pub struct Array<T> {
     buf: Vec<T>,
     null: bool,
@@ -208,7 +209,7 @@ pub struct Array<T> {
 
 impl<T: Copy> Array<T> {
     pub fn new(n: usize, null: bool, fill: T) -> Self {
-        let len = if n <= 1 << 20 { n } else { 4 };
+        let len = if n <= MAX_ELEMENTS { n } else { 4 };
         Array {
             buf: vec![fill; len],
             null,
@@ -811,7 +812,7 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let s = timed("fmi2GetReal", || {
                     fmu::fmi2GetReal(c, vr.cptr(), n, out.ptr())
                 });
-                if ok2("fmi2GetReal", s) && n <= 1 << 20 {
+                if ok2("fmi2GetReal", s) && n <= MAX_ELEMENTS {
                     let def = VARIABLES.get(vr0 as usize);
                     if def.is_some_and(|d| {
                         matches!(d.causality, Causality::Output | Causality::Local)
@@ -957,7 +958,7 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     timed("Serialize", || {
                         fmu::fmi2SerializeFMUstate(c, h, out.ptr(), m)
                     }),
-                ) && m <= 1 << 20
+                ) && m <= MAX_ELEMENTS
                 {
                     // flip a byte (the checksum must catch it) or not, and read it back
                     if b.flag() && !out.buf.is_empty() {
@@ -1027,7 +1028,7 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     timed("GetRealOutputDerivatives", || {
                         fmu::fmi2GetRealOutputDerivatives(c, vr.cptr(), n, order.cptr(), x.ptr())
                     }),
-                ) && n <= 1 << 20
+                ) && n <= MAX_ELEMENTS
                 {
                     finite("fmi2GetRealOutputDerivatives", "derivative", &x.buf);
                 }
@@ -1140,7 +1141,7 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
             38 => {
                 let n = b.count(nx);
                 let mut x = Array::new(n, b.byte() % 16 == 0, b.real());
-                if n <= 1 << 20 && !x.buf.is_empty() {
+                if n <= MAX_ELEMENTS && !x.buf.is_empty() {
                     let i = usize::from(b.byte()) % x.buf.len();
                     x.buf[i] = b.real();
                 }
@@ -1162,7 +1163,7 @@ fn call2(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     2 => fmu::fmi2GetContinuousStates(c, out.ptr(), n),
                     _ => fmu::fmi2GetNominalsOfContinuousStates(c, out.ptr(), n),
                 });
-                if ok2("fmi2 ME get", s) && n <= 1 << 20 {
+                if ok2("fmi2 ME get", s) && n <= MAX_ELEMENTS {
                     finite("fmi2 Model Exchange get", "element", &out.buf);
                 }
             }
@@ -1268,7 +1269,7 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                 let s = timed("fmi3GetFloat64", || {
                     fmu::fmi3GetFloat64(c, vr.cptr(), n, out.ptr(), m)
                 });
-                if ok3("fmi3GetFloat64", s) && m <= 1 << 20 {
+                if ok3("fmi3GetFloat64", s) && m <= MAX_ELEMENTS {
                     let def = VARIABLES.get(vr0 as usize);
                     let extra = vr0 as usize >= nv; // time and event indicators
                     if extra
@@ -1489,7 +1490,7 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     timed("Serialize", || {
                         fmu::fmi3SerializeFMUState(c, h, out.ptr(), m)
                     }),
-                ) && m <= 1 << 20
+                ) && m <= MAX_ELEMENTS
                 {
                     if b.flag() && !out.buf.is_empty() {
                         let i = usize::from(b.byte()) % out.buf.len();
@@ -1561,7 +1562,7 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     timed("GetOutputDerivatives", || {
                         fmu::fmi3GetOutputDerivatives(c, vr.cptr(), n, order.cptr(), x.ptr(), m)
                     }),
-                ) && m <= 1 << 20
+                ) && m <= MAX_ELEMENTS
                 {
                     finite("fmi3GetOutputDerivatives", "derivative", &x.buf);
                 }
@@ -1633,7 +1634,7 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
             35 => {
                 let n = b.count(nx);
                 let mut x = Array::new(n, b.byte() % 16 == 0, b.real());
-                if n <= 1 << 20 && !x.buf.is_empty() {
+                if n <= MAX_ELEMENTS && !x.buf.is_empty() {
                     let i = usize::from(b.byte()) % x.buf.len();
                     x.buf[i] = b.real();
                 }
@@ -1655,7 +1656,7 @@ fn call3(b: &mut Bytes, slot: &mut Slot, op: u8, other: Option<*mut c_void>) {
                     2 => fmu::fmi3GetContinuousStates(c, out.ptr(), n),
                     _ => fmu::fmi3GetNominalsOfContinuousStates(c, out.ptr(), n),
                 });
-                if ok3("fmi3 ME get", s) && n <= 1 << 20 {
+                if ok3("fmi3 ME get", s) && n <= MAX_ELEMENTS {
                     finite("fmi3 Model Exchange get", "element", &out.buf);
                 }
             }
