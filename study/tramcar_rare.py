@@ -289,7 +289,8 @@ def _pilot_check(row, pilot: pd.DataFrame | None, confidence: float = 0.95):
         row["runs"] += n
         row["note"] += f"; pilot: {k} failures in {n} crude MC runs"
         if k == n:
-            row.update(probability=1.0, ci_low=((1.0 - confidence) / 2.0) ** (1.0 / n), ci_high=1.0,
+            lo, hi = rel.proportion_ci(n, n, confidence)  # Clopper-Pearson
+            row.update(probability=1.0, ci_low=lo, ci_high=hi,
                        samples=n, beta=-math.inf, converged=True,
                        trust=f"yes: every one of the {n} pilot runs fails (no limit-state boundary for the design "
                              "point search): P = 1 by crude MC")
@@ -454,7 +455,7 @@ def _subset_mode(ls, dist, mode, confidence, runs_max, cov_target, seed, fd_step
     cov = math.sqrt(sum(variances)) / k / p if p > 0 else 0.0
     lo, hi = _normal_ci(p, cov, confidence)
     if p >= 1.0:  # all n_level samples failed: the exact binomial lower bound, not a normal interval
-        lo, hi = ((1.0 - confidence) / 2.0) ** (1.0 / n_level), 1.0
+        lo, hi = rel.proportion_ci(n_level, n_level, confidence)
     ok = cov <= cov_target
     trust = (f"yes: CoV {cov:.2g} <= {cov_target:g}" if ok else f"partly: CoV {cov:.2g} > target {cov_target:g}") \
         if p < 1 else "yes: every sample of the first level fails"
